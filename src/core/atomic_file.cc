@@ -15,8 +15,9 @@ void WriteFileAtomically(const std::string& path, const std::function<void(std::
   const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) ThrowInputError(path, "folder does not exist");
-  const fs::path temp =
-      folder / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+  std::string temp_name = ".";
+  temp_name.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+  const fs::path temp = folder / temp_name;
   try {
     {
       std::ofstream out(temp, std::ios::binary | std::ios::trunc);

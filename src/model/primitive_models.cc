@@ -120,8 +120,9 @@ BodyModel MakeCylinderModel(const CylinderModelOptions& o) {
     add_vertex(tube.origin, Eigen::Vector3d::Zero(), 0.0);
     const int top = static_cast<int>(mean.size());
     add_vertex(tube.origin + tube.length * tube.axis, Eigen::Vector3d::Zero(), 1.0);
-    // Outward-facing triangles: with side x depth = -axis ordering handled by winding choice.
-    const bool flip = tube.side.cross(tube.depth).dot(tube.axis) < 0;
+    // The quads below face along axis x depth (outward) when that equals `side`, i.e. when
+    // (side x depth) . axis < 0; otherwise flip every triangle so all face outward.
+    const bool flip = tube.side.cross(tube.depth).dot(tube.axis) > 0;
     auto tri = [&](int a, int b, int c) {
       model.triangles.push_back(flip ? Eigen::Vector3i(a, c, b) : Eigen::Vector3i(a, b, c));
     };
