@@ -18,14 +18,15 @@ class InputError : public std::runtime_error {
 };
 
 // "FILE:LINE: problem" or "FILE: problem" (line <= 0), the single format for input errors.
-[[noreturn]] void ThrowInputError(const std::string& file, const std::string& problem, long line = 0);
+[[noreturn]] void ThrowInputError(const std::string& file, const std::string& problem,
+                                  long line = 0);
 
 [[noreturn]] void CheckFailed(const char* expr, const char* file, int line, const std::string& msg);
 
 }  // namespace bodies
 
 // Invariant that only a bug can break; active in every build type.
-#define BODIES_CHECK(cond, msg)                                   \
-  do {                                                            \
+#define BODIES_CHECK(cond, msg)                                           \
+  do {                                                                    \
     if (!(cond)) ::bodies::CheckFailed(#cond, __FILE__, __LINE__, (msg)); \
   } while (false)

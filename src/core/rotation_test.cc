@@ -42,7 +42,8 @@ TEST(Rotation, AxesAreDerivativesAtRandomAndSingularAngles) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-M_PI, M_PI);
   for (const EulerOrder order : {EulerOrder::kXYZ, EulerOrder::kYXZ}) {
-    for (int trial = 0; trial < 50; ++trial) ExpectAxesMatchNumeric(order, {u(rng), u(rng), u(rng)});
+    for (int trial = 0; trial < 50; ++trial)
+      ExpectAxesMatchNumeric(order, {u(rng), u(rng), u(rng)});
     for (const double middle : {M_PI / 2, M_PI / 2 - 1e-5, -M_PI / 2 + 1e-5, 0.0, 1e-5, M_PI}) {
       ExpectAxesMatchNumeric(order, {0.4, middle, -1.2});
     }

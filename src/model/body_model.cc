@@ -10,9 +10,9 @@ namespace bodies {
 
 const std::vector<std::string>& TrackerJointNames() {
   static const std::vector<std::string> names = {
-      "head",          "neck",       "torso",      "left_shoulder", "left_elbow",
-      "left_hand",     "right_shoulder", "right_elbow", "right_hand", "left_hip",
-      "left_knee",     "left_foot",  "right_hip",  "right_knee",    "right_foot"};
+      "head",      "neck",           "torso",       "left_shoulder", "left_elbow",
+      "left_hand", "right_shoulder", "right_elbow", "right_hand",    "left_hip",
+      "left_knee", "left_foot",      "right_hip",   "right_knee",    "right_foot"};
   return names;
 }
 
@@ -124,7 +124,8 @@ Eigen::VectorXd ShapeFromAssignments(const BodyModel& model,
     } catch (const std::exception&) {
       ThrowInputError("--shape " + a, "value is not a number");
     }
-    if (!(value >= 0.0 && value <= 1.0)) ThrowInputError("--shape " + a, "weight must be in [0, 1]");
+    if (!(value >= 0.0 && value <= 1.0))
+      ThrowInputError("--shape " + a, "weight must be in [0, 1]");
     shape[k] = value;
   }
   return shape;

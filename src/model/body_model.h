@@ -66,8 +66,8 @@ struct BodyModel {
   Skeleton skeleton;
   Eigen::VectorXd joint_mean;  // 3J, bone heads of the mean shape
   BasisMatrix joint_basis;     // 3J x S
-  // Skinning weights in CSR form: influences of vertex i are [weight_offset[i], weight_offset[i+1]).
-  // Each vertex's weights are positive and sum to 1.
+  // Skinning weights in CSR form: influences of vertex i are [weight_offset[i],
+  // weight_offset[i+1]). Each vertex's weights are positive and sum to 1.
   std::vector<int> weight_offset;  // V + 1
   std::vector<int> weight_bone;
   std::vector<double> weight_value;
@@ -75,7 +75,7 @@ struct BodyModel {
   // --- tracked bones: the pose vector is [root translation (3), root rotation (3, YXZ Euler),
   //     then 3 XYZ Euler angles for each bone in tracked_bones, in that order]. The root bone
   //     (bone 0) carries the root rotation; untracked bones keep their rest orientation. ---
-  std::vector<int> tracked_bones;  // bone indices (not the root), ascending
+  std::vector<int> tracked_bones;   // bone indices (not the root), ascending
   std::vector<Landmark> landmarks;  // the 15 tracker joints in TrackerJointNames() order
 
   int num_vertices() const { return static_cast<int>(vertex_mean.size() / 3); }
@@ -100,7 +100,8 @@ struct BodyModel {
 
 // Parses "NAME=VALUE" shape assignments (command line --shape) into a weight vector; throws
 // InputError for an unknown name or a value outside [0, 1].
-Eigen::VectorXd ShapeFromAssignments(const BodyModel& model, const std::vector<std::string>& assignments);
+Eigen::VectorXd ShapeFromAssignments(const BodyModel& model,
+                                     const std::vector<std::string>& assignments);
 
 // Bone frame with +Y from head to tail and `roll` radians about it (Blender's/MakeHuman's bone
 // convention, so exported rigs look right in Blender). Returns model_from_bone.

@@ -53,8 +53,8 @@ double Unwrap(double angle, double previous) {
 void WriteBvh(const std::string& path, const BodyModel& model, const Eigen::VectorXd& shape_in,
               const std::vector<Eigen::VectorXd>& poses, double fps, const BvhOptions& options) {
   if (shape_in.size() != 0 && shape_in.size() != model.num_shapes()) {
-    ThrowInputError(path, "shape has " + std::to_string(shape_in.size()) + " weights, the model has " +
-                              std::to_string(model.num_shapes()));
+    ThrowInputError(path, "shape has " + std::to_string(shape_in.size()) +
+                              " weights, the model has " + std::to_string(model.num_shapes()));
   }
   if (!shape_in.allFinite()) ThrowInputError(path, "shape weights are not finite (NaN or inf)");
   if (!(fps > 0 && std::isfinite(fps))) {
@@ -65,10 +65,12 @@ void WriteBvh(const std::string& path, const BodyModel& model, const Eigen::Vect
   }
   for (std::size_t k = 0; k < poses.size(); ++k) {
     if (poses[k].size() != model.pose_size()) {
-      ThrowInputError(path, "pose " + std::to_string(k) + " has " + std::to_string(poses[k].size()) +
-                                " values, the model needs " + std::to_string(model.pose_size()));
+      ThrowInputError(path, "pose " + std::to_string(k) + " has " +
+                                std::to_string(poses[k].size()) + " values, the model needs " +
+                                std::to_string(model.pose_size()));
     }
-    if (!poses[k].allFinite()) ThrowInputError(path, "pose " + std::to_string(k) + " is not finite");
+    if (!poses[k].allFinite())
+      ThrowInputError(path, "pose " + std::to_string(k) + " is not finite");
   }
 
   const Skeleton& skeleton = model.skeleton;
@@ -103,8 +105,9 @@ void WriteBvh(const std::string& path, const BodyModel& model, const Eigen::Vect
     text += indent + "  OFFSET";
     AppendVector(text, offset);
     text += "\n";
-    text += indent + (j == 0 ? "  CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation\n"
-                             : "  CHANNELS 3 Xrotation Yrotation Zrotation\n");
+    text += indent +
+            (j == 0 ? "  CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation Zrotation\n"
+                    : "  CHANNELS 3 Xrotation Yrotation Zrotation\n");
     for (const int child : children[j]) write_joint(child, depth + 1);
     if (children[j].empty()) {
       // Display only: the mean-shape bone vector (tails are not part of the shape space).

@@ -36,6 +36,7 @@ struct BvhOptions {
 // line each; fps > 0 (Frame Time = 1 / fps). Throws InputError naming `path` for wrong sizes,
 // non-finite values, fps <= 0 or an unwritable path.
 void WriteBvh(const std::string& path, const BodyModel& model, const Eigen::VectorXd& shape,
-              const std::vector<Eigen::VectorXd>& poses, double fps, const BvhOptions& options = {});
+              const std::vector<Eigen::VectorXd>& poses, double fps,
+              const BvhOptions& options = {});
 
 }  // namespace bodies

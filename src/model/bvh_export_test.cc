@@ -34,12 +34,15 @@ BodyModel BranchedCylinder() {
 void RandomizeRestFrames(BodyModel& model, std::mt19937& rng) {
   std::normal_distribution<double> normal;
   for (Eigen::Matrix3d& r : model.skeleton.rest_rotation) {
-    r = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized().toRotationMatrix();
+    r = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+            .normalized()
+            .toRotationMatrix();
   }
 }
 
 std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("bodies_bvh_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (fs::temp_directory_path() / ("bodies_bvh_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 // A minimal BVH reader: the hierarchy, and per frame the global position of every joint by the
@@ -122,7 +125,7 @@ Bvh ParseBvh(const std::string& path) {
     }
   }
   int frames = 0;
-  in >> token >> frames;  // "Frames:"
+  in >> token >> frames;                   // "Frames:"
   in >> token >> token >> bvh.frame_time;  // "Frame Time:"
   std::size_t values = 0;
   for (const auto& j : bvh.joints) values += j.channels.size();
@@ -222,7 +225,8 @@ TEST(BvhExport, ChannelsAreUnwrappedBetweenFrames) {
   for (std::size_t f = 1; f < bvh.frames.size(); ++f) {
     for (std::size_t c = 0; c < bvh.frames[f].size(); ++c) {
       // 0.2 rad per frame is 11.5 degrees: no channel may jump by more.
-      EXPECT_LT(std::abs(bvh.frames[f][c] - bvh.frames[f - 1][c]), 12.0) << "frame " << f << " value " << c;
+      EXPECT_LT(std::abs(bvh.frames[f][c] - bvh.frames[f - 1][c]), 12.0)
+          << "frame " << f << " value " << c;
     }
   }
   EXPECT_LT(MaxJointError(model, Eigen::VectorXd(), poses, bvh), 1e-6);
@@ -233,7 +237,8 @@ TEST(BvhExport, BadInputThrowsInputErrorNamingThePath) {
   const std::vector<Eigen::VectorXd> poses = {Eigen::VectorXd::Zero(model.pose_size())};
   const std::string path = TempPath("bad.bvh");
   EXPECT_THROW(WriteBvh(path, model, Eigen::VectorXd(), poses, 0.0), InputError);
-  EXPECT_THROW(WriteBvh(path, model, Eigen::VectorXd(), {Eigen::VectorXd::Zero(3)}, 30.0), InputError);
+  EXPECT_THROW(WriteBvh(path, model, Eigen::VectorXd(), {Eigen::VectorXd::Zero(3)}, 30.0),
+               InputError);
   EXPECT_FALSE(fs::exists(path));
   const std::string missing = "/nonexistent-bodies-folder/motion.bvh";
   try {

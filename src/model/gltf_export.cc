@@ -188,7 +188,8 @@ void AddAnimation(const BodyModel& model, const RestSkeleton& rest, const GltfOp
   add_channel(root_translation, 3, TINYGLTF_TYPE_VEC3, 0, "translation");
   add_channel(root_rotation, 4, TINYGLTF_TYPE_VEC4, 0, "rotation");
 
-  // Tracked bone j: R_rest_parent^T R_rest_j E_xyz(beta_j), from M_j R_rest_j = M_parent R_rest_j E.
+  // Tracked bone j: R_rest_parent^T R_rest_j E_xyz(beta_j), from M_j R_rest_j = M_parent R_rest_j
+  // E.
   std::vector<float> track;
   track.reserve(4 * frames);
   for (std::size_t m = 0; m < model.tracked_bones.size(); ++m) {
@@ -317,9 +318,8 @@ void WriteGlb(const std::string& path, const BodyModel& model, const Eigen::Vect
         buffers.Add(joint_slots.data(), joint_slots.size() * sizeof(std::uint16_t),
                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, count,
                     TINYGLTF_TARGET_ARRAY_BUFFER);
-    primitive.attributes["WEIGHTS_0"] =
-        buffers.AddFloats(weight_slots, kMaxInfluences, TINYGLTF_TYPE_VEC4,
-                          TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    primitive.attributes["WEIGHTS_0"] = buffers.AddFloats(
+        weight_slots, kMaxInfluences, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
   }
 
   // One morph target per blendshape: POSITION deltas = its basis column, default weight 0.
@@ -329,8 +329,8 @@ void WriteGlb(const std::string& path, const BodyModel& model, const Eigen::Vect
   for (int s = 0; s < ns; ++s) {
     gather([&](int row) { return model.vertex_basis(row, s); });
     primitive.targets.push_back(
-        {{"POSITION", buffers.AddFloats(values, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER,
-                                        true)}});
+        {{"POSITION",
+          buffers.AddFloats(values, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true)}});
     target_names.emplace_back(model.blendshape_names[s]);
     mesh.weights.push_back(0.0);
   }
@@ -385,8 +385,7 @@ void WriteGlb(const std::string& path, const BodyModel& model, const Eigen::Vect
       }
     }
   }
-  skin.inverseBindMatrices =
-      buffers.AddFloats(inverse_bind, 16, TINYGLTF_TYPE_MAT4, 0, false);
+  skin.inverseBindMatrices = buffers.AddFloats(inverse_bind, 16, TINYGLTF_TYPE_MAT4, 0, false);
   document.skins.push_back(skin);
 
   if (!options.poses.empty()) {

@@ -50,8 +50,8 @@ void WriteGlb(const std::string& path, const BodyModel& model, const Eigen::Vect
 // (model vertex, corner UV) pairs over the triangles' corners, in first-use order; without UVs,
 // the vertices that some triangle uses. Vertices that no triangle uses are dropped.
 struct GltfVertexSplit {
-  std::vector<int> model_vertex;  // per glTF vertex, the model vertex it copies
-  std::vector<int> corner_vertex; // per triangle corner (3T), its glTF vertex
+  std::vector<int> model_vertex;   // per glTF vertex, the model vertex it copies
+  std::vector<int> corner_vertex;  // per triangle corner (3T), its glTF vertex
 };
 GltfVertexSplit VertexSplitForGltf(const BodyModel& model);
 

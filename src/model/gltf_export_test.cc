@@ -32,9 +32,8 @@ class TempFolder {
  public:
   TempFolder() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("bodies_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
+    path_ = fs::temp_directory_path() / ("bodies_" + std::string(info->test_suite_name()) + "_" +
+                                         info->name() + "_" + std::to_string(::getpid()));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -121,13 +120,15 @@ std::vector<NodeTrs> RestTrs(const tinygltf::Model& document) {
     const tinygltf::Node& node = document.nodes[n];
     EXPECT_TRUE(node.matrix.empty());
     if (node.translation.size() == 3) {
-      trs[n].translation = Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]);
+      trs[n].translation =
+          Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]);
     }
     if (node.rotation.size() == 4) {
       trs[n].rotation = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1],
                                            node.rotation[2]);
     }
-    if (node.scale.size() == 3) trs[n].scale = Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]);
+    if (node.scale.size() == 3)
+      trs[n].scale = Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]);
   }
   return trs;
 }
@@ -153,7 +154,8 @@ void ApplyKeyframe(const tinygltf::Model& document, int key, std::vector<NodeTrs
 
 // Standard glTF skinning (spec §3.7.3): joint matrix = global(joint node) * inverse bind matrix,
 // vertex = sum of weights * joint matrix * position. Returns 3 x count positions.
-Eigen::VectorXd GltfSkinnedPositions(const tinygltf::Model& document, const std::vector<NodeTrs>& trs) {
+Eigen::VectorXd GltfSkinnedPositions(const tinygltf::Model& document,
+                                     const std::vector<NodeTrs>& trs) {
   std::vector<Eigen::Matrix4d> global(document.nodes.size(), Eigen::Matrix4d::Identity());
   std::vector<int> parent(document.nodes.size(), -1);
   for (std::size_t n = 0; n < document.nodes.size(); ++n) {
@@ -162,7 +164,8 @@ Eigen::VectorXd GltfSkinnedPositions(const tinygltf::Model& document, const std:
   // Our writer lists parents before children; a glTF reader in general would recurse.
   for (std::size_t n = 0; n < document.nodes.size(); ++n) {
     Eigen::Matrix4d local = Eigen::Matrix4d::Identity();
-    local.topLeftCorner<3, 3>() = trs[n].rotation.normalized().toRotationMatrix() * trs[n].scale.asDiagonal();
+    local.topLeftCorner<3, 3>() =
+        trs[n].rotation.normalized().toRotationMatrix() * trs[n].scale.asDiagonal();
     local.topRightCorner<3, 1>() = trs[n].translation;
     EXPECT_LT(parent[n], static_cast<int>(n));
     global[n] = parent[n] < 0 ? local : Eigen::Matrix4d(global[parent[n]] * local);
@@ -171,7 +174,8 @@ Eigen::VectorXd GltfSkinnedPositions(const tinygltf::Model& document, const std:
   const std::vector<float> ibm = ReadFloats(document, skin.inverseBindMatrices);
   std::vector<Eigen::Matrix4d> joint_matrix(skin.joints.size());
   for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-    joint_matrix[j] = global[skin.joints[j]] * Eigen::Map<const Eigen::Matrix4f>(ibm.data() + 16 * j).cast<double>();
+    joint_matrix[j] = global[skin.joints[j]] *
+                      Eigen::Map<const Eigen::Matrix4f>(ibm.data() + 16 * j).cast<double>();
   }
   const tinygltf::Primitive& primitive = document.meshes.at(0).primitives.at(0);
   const std::vector<float> positions = ReadFloats(document, primitive.attributes.at("POSITION"));
@@ -183,7 +187,8 @@ Eigen::VectorXd GltfSkinnedPositions(const tinygltf::Model& document, const std:
   for (std::size_t g = 0; g < count; ++g) {
     const Eigen::Vector4d x(positions[3 * g], positions[3 * g + 1], positions[3 * g + 2], 1.0);
     for (int k = 0; k < 4; ++k) {
-      out.segment<3>(3 * g) += weights[4 * g + k] * (joint_matrix.at(joints[4 * g + k]) * x).head<3>();
+      out.segment<3>(3 * g) +=
+          weights[4 * g + k] * (joint_matrix.at(joints[4 * g + k]) * x).head<3>();
     }
   }
   return out;
@@ -194,8 +199,8 @@ double MaxMappedError(const Eigen::VectorXd& gltf, const Eigen::VectorXd& expect
                       const GltfVertexSplit& split) {
   double worst = 0;
   for (std::size_t g = 0; g < split.model_vertex.size(); ++g) {
-    worst = std::max(worst, (gltf.segment<3>(3 * g) -
-                             expected.segment<3>(3 * split.model_vertex[g])).norm());
+    worst = std::max(
+        worst, (gltf.segment<3>(3 * g) - expected.segment<3>(3 * split.model_vertex[g])).norm());
   }
   return worst;
 }
@@ -211,7 +216,8 @@ TEST(GlbExport, ReadsBackWithSeamSplitsMorphTargetsAndSkin) {
 
   std::set<std::tuple<int, float, float>> distinct;
   for (int c = 0; c < 3 * model.num_triangles(); ++c) {
-    distinct.emplace(model.triangles[c / 3][c % 3], model.corner_uvs[c].x(), model.corner_uvs[c].y());
+    distinct.emplace(model.triangles[c / 3][c % 3], model.corner_uvs[c].x(),
+                     model.corner_uvs[c].y());
   }
   ASSERT_GT(distinct.size(), static_cast<std::size_t>(model.num_vertices()));  // seams split
   const GltfVertexSplit split = VertexSplitForGltf(model);
@@ -223,15 +229,17 @@ TEST(GlbExport, ReadsBackWithSeamSplitsMorphTargetsAndSkin) {
   const tinygltf::Primitive& primitive = mesh.primitives[0];
   const std::vector<float> positions = ReadFloats(document, primitive.attributes.at("POSITION"));
   ASSERT_EQ(positions.size(), 3 * distinct.size());
-  const std::vector<std::uint32_t> indices =
-      ReadAccessor<std::uint32_t>(document, primitive.indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  const std::vector<std::uint32_t> indices = ReadAccessor<std::uint32_t>(
+      document, primitive.indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
   ASSERT_EQ(indices.size(), 3u * model.num_triangles());
   const Eigen::VectorXd rest = model.RestVertices(shape);
   for (std::size_t c = 0; c < indices.size(); ++c) {
     ASSERT_EQ(split.model_vertex.at(indices[c]), model.triangles[c / 3][c % 3]);
   }
-  const Eigen::VectorXd gltf_positions = Eigen::Map<const Eigen::VectorXf>(
-      positions.data(), static_cast<Eigen::Index>(positions.size())).cast<double>();
+  const Eigen::VectorXd gltf_positions =
+      Eigen::Map<const Eigen::VectorXf>(positions.data(),
+                                        static_cast<Eigen::Index>(positions.size()))
+          .cast<double>();
   // Float storage of coordinates below 1.2 m.
   EXPECT_LT(MaxMappedError(gltf_positions, rest, split), 1e-6);
   const std::vector<float> uvs = ReadFloats(document, primitive.attributes.at("TEXCOORD_0"));
@@ -285,7 +293,9 @@ TEST(GlbExport, AnimationKeyframesReproduceSkinnerPosedVertices) {
   // of the node rotations is exercised on every bone, not only the branch.
   std::normal_distribution<double> normal;
   for (Eigen::Matrix3d& r : model.skeleton.rest_rotation) {
-    r = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized().toRotationMatrix();
+    r = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+            .normalized()
+            .toRotationMatrix();
   }
   const Eigen::VectorXd shape = testing::RandomShape(model, rng);
   GltfOptions options;
@@ -332,8 +342,9 @@ TEST(GlbExport, WithoutUvsEveryModelVertexIsOneGltfVertex) {
             static_cast<std::size_t>(model.num_vertices()));
   const GltfVertexSplit split = VertexSplitForGltf(model);
   EXPECT_EQ(split.model_vertex.size(), static_cast<std::size_t>(model.num_vertices()));
-  EXPECT_LT(MaxMappedError(GltfSkinnedPositions(document, RestTrs(document)), model.vertex_mean, split),
-            1e-5);
+  EXPECT_LT(
+      MaxMappedError(GltfSkinnedPositions(document, RestTrs(document)), model.vertex_mean, split),
+      1e-5);
 }
 
 TEST(GlbExport, KeepsTheFourLargestInfluencesRenormalised) {
@@ -356,7 +367,8 @@ TEST(GlbExport, KeepsTheFourLargestInfluencesRenormalised) {
   model.weight_value.erase(model.weight_value.begin(), model.weight_value.begin() + old_count);
   model.weight_bone.insert(model.weight_bone.begin(), {0, 1, 2, 3, 4});
   model.weight_value.insert(model.weight_value.begin(), five.begin(), five.end());
-  for (std::size_t i = 1; i < model.weight_offset.size(); ++i) model.weight_offset[i] += 5 - old_count;
+  for (std::size_t i = 1; i < model.weight_offset.size(); ++i)
+    model.weight_offset[i] += 5 - old_count;
   model.CheckConsistent();
 
   WriteGlb(folder.File("five.glb"), model, Eigen::VectorXd());
@@ -447,7 +459,8 @@ TEST(GlbExport, MakeHumanGltfSkinningReproducesRestAndPosedMeshes) {
   for (std::size_t g = 0; g < split.model_vertex.size(); ++g) {
     const int v = split.model_vertex[g];
     const double error = (gltf.segment<3>(3 * g) - expected.segment<3>(3 * v)).norm();
-    double& worst = model.weight_offset[v + 1] - model.weight_offset[v] <= 4 ? exact_worst : truncated_worst;
+    double& worst =
+        model.weight_offset[v + 1] - model.weight_offset[v] <= 4 ? exact_worst : truncated_worst;
     worst = std::max(worst, error);
   }
   EXPECT_LT(exact_worst, 1e-4);

@@ -30,8 +30,8 @@ constexpr double kDegenerateDoubleArea = 1e-20;
 
 void AppendNumber(std::string& out, double value) {
   char buffer[32];
-  const auto result =
-      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, kTextDigits);
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value,
+                                    std::chars_format::general, kTextDigits);
   out.append(buffer, result.ptr);
 }
 
@@ -41,13 +41,15 @@ void AppendIndex(std::string& out, long value) {
   out.append(buffer, result.ptr);
 }
 
-void CheckVertices(const std::string& path, const BodyModel& model, const Eigen::VectorXd& vertices) {
+void CheckVertices(const std::string& path, const BodyModel& model,
+                   const Eigen::VectorXd& vertices) {
   if (vertices.size() != 3 * static_cast<Eigen::Index>(model.num_vertices())) {
     ThrowInputError(path, "vertex array has " + std::to_string(vertices.size()) +
                               " coordinates, the model needs " +
                               std::to_string(3 * model.num_vertices()));
   }
-  if (!vertices.allFinite()) ThrowInputError(path, "vertex coordinates are not finite (NaN or inf)");
+  if (!vertices.allFinite())
+    ThrowInputError(path, "vertex coordinates are not finite (NaN or inf)");
 }
 
 std::string Lowercase(std::string s) {

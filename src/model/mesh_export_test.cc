@@ -28,9 +28,8 @@ class TempFolder {
  public:
   TempFolder() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("bodies_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
+    path_ = fs::temp_directory_path() / ("bodies_" + std::string(info->test_suite_name()) + "_" +
+                                         info->name() + "_" + std::to_string(::getpid()));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -156,7 +155,8 @@ TEST(ObjExport, RoundTripsVerticesUvsNormalsAndFaces) {
   double signed_volume = 0;
   for (const Eigen::Vector3i& t : model.triangles) {
     signed_volume += vertices.segment<3>(3 * t[0]).dot(
-                         vertices.segment<3>(3 * t[1]).cross(vertices.segment<3>(3 * t[2]))) / 6;
+                         vertices.segment<3>(3 * t[1]).cross(vertices.segment<3>(3 * t[2]))) /
+                     6;
   }
   const int side = 10;
   EXPECT_GT(std::copysign(1.0, signed_volume) * obj.vn[side].x(), 0.99);
@@ -199,7 +199,8 @@ TEST(PlyExport, RoundTripsBinaryVerticesAndFaces) {
             std::string::npos);
   EXPECT_NE(header.find("element face " + std::to_string(model.num_triangles()) + "\n"),
             std::string::npos);
-  const std::size_t expected = body + end.size() + 12 * model.num_vertices() + 13 * model.num_triangles();
+  const std::size_t expected =
+      body + end.size() + 12 * model.num_vertices() + 13 * model.num_triangles();
   ASSERT_EQ(bytes.size(), expected);
   const char* p = bytes.data() + body + end.size();
   for (int i = 0; i < 3 * model.num_vertices(); ++i, p += 4) {

@@ -44,9 +44,9 @@ void TubeWeights(const Tube& tube, double f, std::vector<std::pair<int, double>>
 }  // namespace
 
 BodyModel MakeCylinderModel(const CylinderModelOptions& o) {
-  BODIES_CHECK(o.rings >= 4 && o.segments >= 3 && o.length_m > 0 && o.radius_x_m > 0 &&
-                   o.radius_z_m > 0,
-               "cylinder options");
+  BODIES_CHECK(
+      o.rings >= 4 && o.segments >= 3 && o.length_m > 0 && o.radius_x_m > 0 && o.radius_z_m > 0,
+      "cylinder options");
   BodyModel model;
   model.name = "cylinder";
   model.basis_name = "cylinder";
@@ -56,19 +56,28 @@ BodyModel MakeCylinderModel(const CylinderModelOptions& o) {
   Skeleton& sk = model.skeleton;
   sk.bone_names = {"base", "middle", "top"};
   sk.parent = {-1, 0, 1};
-  std::vector<Eigen::Vector3d> heads = {{0, 0, 0}, {0, o.length_m / 3, 0}, {0, 2 * o.length_m / 3, 0}};
+  std::vector<Eigen::Vector3d> heads = {
+      {0, 0, 0}, {0, o.length_m / 3, 0}, {0, 2 * o.length_m / 3, 0}};
   std::vector<Eigen::Vector3d> tails = {heads[1], heads[2], {0, o.length_m, 0}};
   std::vector<Tube> tubes(1);
-  tubes[0] = Tube{{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, o.length_m, o.radius_x_m,
-                  o.radius_z_m, {0, 1, 2}, {0.0, 1.0 / 3, 2.0 / 3}};
+  tubes[0] = Tube{{0, 0, 0},    {0, 1, 0},  {1, 0, 0},
+                  {0, 0, 1},    o.length_m, o.radius_x_m,
+                  o.radius_z_m, {0, 1, 2},  {0.0, 1.0 / 3, 2.0 / 3}};
   if (o.with_branch) {
     sk.bone_names.push_back("branch");
     sk.parent.push_back(1);
     const Eigen::Vector3d start(o.radius_x_m * 1.2, o.length_m * 0.5, 0);
     heads.push_back(start);
     tails.push_back(start + Eigen::Vector3d(o.length_m * 0.4, 0, 0));
-    tubes.push_back(Tube{start, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, o.length_m * 0.4,
-                         o.radius_x_m * 0.4, o.radius_z_m * 0.4, {3}, {0.0}});
+    tubes.push_back(Tube{start,
+                         {1, 0, 0},
+                         {0, 1, 0},
+                         {0, 0, 1},
+                         o.length_m * 0.4,
+                         o.radius_x_m * 0.4,
+                         o.radius_z_m * 0.4,
+                         {3},
+                         {0.0}});
   }
   const int nb = sk.size();
   for (int j = 0; j < nb; ++j) {

@@ -8,11 +8,11 @@
 namespace bodies {
 
 struct CylinderModelOptions {
-  double radius_x_m = 0.10;   // semi-axis along model X
-  double radius_z_m = 0.10;   // semi-axis along model Z (equal to radius_x_m: a circular cylinder)
-  double length_m = 0.90;     // along +Y, from y = 0
-  int rings = 31;             // vertex rings along the axis (>= 4)
-  int segments = 48;          // vertices per ring (>= 3)
+  double radius_x_m = 0.10;  // semi-axis along model X
+  double radius_z_m = 0.10;  // semi-axis along model Z (equal to radius_x_m: a circular cylinder)
+  double length_m = 0.90;    // along +Y, from y = 0
+  int rings = 31;            // vertex rings along the axis (>= 4)
+  int segments = 48;         // vertices per ring (>= 3)
   // Adds a second, thinner cylinder along +X hanging off the middle bone, skinned to a branch
   // bone, so that the skeleton is a tree rather than a chain.
   bool with_branch = false;

@@ -23,7 +23,8 @@ TEST(PrimitiveModels, CylinderIsClosedAndFacesOutward) {
   CylinderModelOptions o;
   const BodyModel model = MakeCylinderModel(o);
   // Inscribed polygon area times length: the tessellated cylinder's exact volume.
-  const double polygon_area = 0.5 * o.segments * o.radius_x_m * o.radius_z_m * std::sin(2 * M_PI / o.segments);
+  const double polygon_area =
+      0.5 * o.segments * o.radius_x_m * o.radius_z_m * std::sin(2 * M_PI / o.segments);
   EXPECT_NEAR(SignedVolume(model), polygon_area * o.length_m, 1e-9);
 }
 

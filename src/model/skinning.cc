@@ -65,7 +65,8 @@ void Skinner::UpdateSkeleton() {
       const Eigen::Matrix3d& rest = skeleton.rest_rotation[j];
       if (bone.first_column >= 0) {
         const Eigen::Vector3d angles = pose_.segment<3>(bone.first_column);
-        bone.rotation = up.rotation * rest * EulerToMatrix(EulerOrder::kXYZ, angles) * rest.transpose();
+        bone.rotation =
+            up.rotation * rest * EulerToMatrix(EulerOrder::kXYZ, angles) * rest.transpose();
         bone.axes = up.rotation * rest * EulerAxes(EulerOrder::kXYZ, angles);
       } else {
         bone.rotation = up.rotation;
@@ -168,7 +169,8 @@ void Skinner::PosePoint(const PointRef& point, double* position, double* d_pose_
     Eigen::Map<JacobianMatrix> rows(d_shape_rows, 3, ns);
     if (ns == 0) return;
     if (point.shape_block != nullptr) {
-      rows.noalias() = blended_rotation * Eigen::Map<const JacobianMatrix>(point.shape_block, 3, ns);
+      rows.noalias() =
+          blended_rotation * Eigen::Map<const JacobianMatrix>(point.shape_block, 3, ns);
     } else {
       rows.setZero();
     }
@@ -184,17 +186,20 @@ void Skinner::VertexJacobians(std::span<const int> vertices, Eigen::VectorXd& po
   const int np = model_.pose_size();
   const int ns = model_.num_shapes();
   if (positions.size() != 3 * n) positions.resize(3 * n);
-  if (d_pose != nullptr && (d_pose->rows() != 3 * n || d_pose->cols() != np)) d_pose->resize(3 * n, np);
-  if (d_shape != nullptr && (d_shape->rows() != 3 * n || d_shape->cols() != ns)) d_shape->resize(3 * n, ns);
+  if (d_pose != nullptr && (d_pose->rows() != 3 * n || d_pose->cols() != np))
+    d_pose->resize(3 * n, np);
+  if (d_shape != nullptr && (d_shape->rows() != 3 * n || d_shape->cols() != ns))
+    d_shape->resize(3 * n, ns);
   ParallelFor(static_cast<std::size_t>(n), kPointsPerChunk, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const int v = vertices[i];
       BODIES_CHECK(v >= 0 && v < model_.num_vertices(), "vertex index out of range");
       const int first = model_.weight_offset[v];
-      const PointRef point{rest_vertices_.segment<3>(3 * v),
-                           ns > 0 ? model_.vertex_basis.data() + 3 * static_cast<std::size_t>(v) * ns : nullptr,
-                           model_.weight_bone.data() + first, model_.weight_value.data() + first,
-                           model_.weight_offset[v + 1] - first};
+      const PointRef point{
+          rest_vertices_.segment<3>(3 * v),
+          ns > 0 ? model_.vertex_basis.data() + 3 * static_cast<std::size_t>(v) * ns : nullptr,
+          model_.weight_bone.data() + first, model_.weight_value.data() + first,
+          model_.weight_offset[v + 1] - first};
       PosePoint(point, positions.data() + 3 * i, d_pose ? d_pose->data() + 3 * i * np : nullptr,
                 d_shape ? d_shape->data() + 3 * i * ns : nullptr);
     }
@@ -207,16 +212,19 @@ void Skinner::JointJacobians(std::span<const int> bones, Eigen::VectorXd& positi
   const int np = model_.pose_size();
   const int ns = model_.num_shapes();
   if (positions.size() != 3 * n) positions.resize(3 * n);
-  if (d_pose != nullptr && (d_pose->rows() != 3 * n || d_pose->cols() != np)) d_pose->resize(3 * n, np);
-  if (d_shape != nullptr && (d_shape->rows() != 3 * n || d_shape->cols() != ns)) d_shape->resize(3 * n, ns);
+  if (d_pose != nullptr && (d_pose->rows() != 3 * n || d_pose->cols() != np))
+    d_pose->resize(3 * n, np);
+  if (d_shape != nullptr && (d_shape->rows() != 3 * n || d_shape->cols() != ns))
+    d_shape->resize(3 * n, ns);
   const double one = 1.0;
   for (int i = 0; i < n; ++i) {
     const int j = bones[i];
     BODIES_CHECK(j >= 0 && j < model_.num_bones(), "bone index out of range");
     // A bone head moves rigidly with its own bone (A_j(t_j) = p_j).
-    const PointRef point{rest_joints_.segment<3>(3 * j),
-                         ns > 0 ? model_.joint_basis.data() + 3 * static_cast<std::size_t>(j) * ns : nullptr,
-                         &bones[i], &one, 1};
+    const PointRef point{
+        rest_joints_.segment<3>(3 * j),
+        ns > 0 ? model_.joint_basis.data() + 3 * static_cast<std::size_t>(j) * ns : nullptr,
+        &bones[i], &one, 1};
     PosePoint(point, positions.data() + 3 * i, d_pose ? d_pose->data() + 3 * i * np : nullptr,
               d_shape ? d_shape->data() + 3 * i * ns : nullptr);
   }
@@ -228,8 +236,10 @@ void Skinner::LandmarkJacobians(Eigen::VectorXd& positions, JacobianMatrix* d_po
   const int np = model_.pose_size();
   const int ns = model_.num_shapes();
   if (positions.size() != 3 * n) positions.resize(3 * n);
-  if (d_pose != nullptr && (d_pose->rows() != 3 * n || d_pose->cols() != np)) d_pose->resize(3 * n, np);
-  if (d_shape != nullptr && (d_shape->rows() != 3 * n || d_shape->cols() != ns)) d_shape->resize(3 * n, ns);
+  if (d_pose != nullptr && (d_pose->rows() != 3 * n || d_pose->cols() != np))
+    d_pose->resize(3 * n, np);
+  if (d_shape != nullptr && (d_shape->rows() != 3 * n || d_shape->cols() != ns))
+    d_shape->resize(3 * n, ns);
   const double one = 1.0;
   for (int i = 0; i < n; ++i) {
     const Landmark& l = model_.landmarks[i];

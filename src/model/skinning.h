@@ -59,8 +59,8 @@ class Skinner {
                        JacobianMatrix* d_pose, JacobianMatrix* d_shape) const;
 
   // Same for bone heads (posed joint positions p_j) of the given bones.
-  void JointJacobians(std::span<const int> bones, Eigen::VectorXd& positions, JacobianMatrix* d_pose,
-                      JacobianMatrix* d_shape) const;
+  void JointJacobians(std::span<const int> bones, Eigen::VectorXd& positions,
+                      JacobianMatrix* d_pose, JacobianMatrix* d_shape) const;
 
   // Same for model.landmarks (the 15 tracker joints), all of them, in order.
   void LandmarkJacobians(Eigen::VectorXd& positions, JacobianMatrix* d_pose,
@@ -68,11 +68,11 @@ class Skinner {
 
  private:
   struct PosedBone {
-    Eigen::Matrix3d rotation;     // M_j
-    Eigen::Vector3d head;         // p_j
-    Eigen::Vector3d offset;       // p_j - M_j t_j
-    Eigen::Matrix3d axes;         // world axes of this bone's 3 angles (if it has any)
-    int first_column = -1;        // column of its first angle in the pose vector, or -1
+    Eigen::Matrix3d rotation;  // M_j
+    Eigen::Vector3d head;      // p_j
+    Eigen::Vector3d offset;    // p_j - M_j t_j
+    Eigen::Matrix3d axes;      // world axes of this bone's 3 angles (if it has any)
+    int first_column = -1;     // column of its first angle in the pose vector, or -1
   };
   // One point to pose: rest position, its 3 x S shape block (row-major, may be null when S = 0),
   // and its influences.

@@ -48,7 +48,8 @@ TEST(Skinning, RotatingOneBoneMovesOnlyTheVerticesItWeights) {
     for (int k = model.weight_offset[i]; k < model.weight_offset[i + 1]; ++k) {
       weighted |= model.weight_bone[k] == branch;
     }
-    const double displacement = (posed.segment<3>(3 * i) - skinner.rest_vertices().segment<3>(3 * i)).norm();
+    const double displacement =
+        (posed.segment<3>(3 * i) - skinner.rest_vertices().segment<3>(3 * i)).norm();
     if (weighted) {
       moved += displacement > 1e-6 ? 1 : 0;
     } else {
@@ -106,7 +107,8 @@ TEST(Skinning, JacobiansMatchFiniteDifferencesAtRandomPosesAndShapes) {
   const BodyModel model = BranchedCylinder();
   std::mt19937 rng(42);
   for (int trial = 0; trial < 5; ++trial) {
-    ExpectJacobiansMatch(model, testing::RandomPose(model, rng, 1.5), testing::RandomShape(model, rng));
+    ExpectJacobiansMatch(model, testing::RandomPose(model, rng, 1.5),
+                         testing::RandomShape(model, rng));
   }
 }
 

@@ -11,7 +11,8 @@ namespace bodies::testing {
 
 std::string SharedDir() {
   const char* env = std::getenv("BODIES_SHARED_DIR");
-  return env != nullptr && env[0] != '\0' ? std::string(env) : std::string(BODIES_DEFAULT_SHARED_DIR);
+  return env != nullptr && env[0] != '\0' ? std::string(env)
+                                          : std::string(BODIES_DEFAULT_SHARED_DIR);
 }
 
 std::string SharedPath(const std::string& relative) {

@@ -18,9 +18,9 @@ std::string SharedPath(const std::string& relative);
 
 // Skips the current test (with the reason) when ../shared/RELATIVE is missing; otherwise declares
 // `const std::string VAR` holding its path.
-#define BODIES_REQUIRE_SHARED(VAR, RELATIVE)                                                      \
-  const std::string VAR = ::bodies::testing::SharedPath(RELATIVE);                                \
-  if (VAR.empty()) {                                                                               \
-    GTEST_SKIP() << "needs " << ::bodies::testing::SharedDir() << "/" << (RELATIVE)               \
-                 << " (shared data from outside the project; CI has it)";                         \
+#define BODIES_REQUIRE_SHARED(VAR, RELATIVE)                                        \
+  const std::string VAR = ::bodies::testing::SharedPath(RELATIVE);                  \
+  if (VAR.empty()) {                                                                \
+    GTEST_SKIP() << "needs " << ::bodies::testing::SharedDir() << "/" << (RELATIVE) \
+                 << " (shared data from outside the project; CI has it)";           \
   }

@@ -86,9 +86,9 @@ JacobianErrors CompareJacobians(const BodyModel& model, const Eigen::VectorXd& p
   Eigen::VectorXd all;
   skinner.PoseVertices(all);
   for (int i = 0; i < nv; ++i) {
-    e.position = std::max(e.position, (all.segment<3>(3 * vertices[i]) - positions.segment<3>(3 * i))
-                                          .cwiseAbs()
-                                          .maxCoeff());
+    e.position = std::max(
+        e.position,
+        (all.segment<3>(3 * vertices[i]) - positions.segment<3>(3 * i)).cwiseAbs().maxCoeff());
   }
 
   Skinner probe(model);
@@ -104,7 +104,8 @@ JacobianErrors CompareJacobians(const BodyModel& model, const Eigen::VectorXd& p
   };
   e.vertex_pose = MaxAbsDiff(d_pose, Numeric(3 * nv, model.pose_size(), pose, vertices_at_pose));
   if (model.num_shapes() > 0) {
-    e.vertex_shape = MaxAbsDiff(d_shape, Numeric(3 * nv, model.num_shapes(), shape, vertices_at_shape));
+    e.vertex_shape =
+        MaxAbsDiff(d_shape, Numeric(3 * nv, model.num_shapes(), shape, vertices_at_shape));
   }
 
   skinner.JointJacobians(bones, positions, &d_pose, &d_shape);
@@ -121,7 +122,8 @@ JacobianErrors CompareJacobians(const BodyModel& model, const Eigen::VectorXd& p
   const int nb = model.num_bones();
   e.joint_pose = MaxAbsDiff(d_pose, Numeric(3 * nb, model.pose_size(), pose, joints_at_pose));
   if (model.num_shapes() > 0) {
-    e.joint_shape = MaxAbsDiff(d_shape, Numeric(3 * nb, model.num_shapes(), shape, joints_at_shape));
+    e.joint_shape =
+        MaxAbsDiff(d_shape, Numeric(3 * nb, model.num_shapes(), shape, joints_at_shape));
   }
 
   if (!model.landmarks.empty()) {
@@ -137,7 +139,8 @@ JacobianErrors CompareJacobians(const BodyModel& model, const Eigen::VectorXd& p
       probe.SetPose(pose);
       probe.LandmarkJacobians(out, nullptr, nullptr);
     };
-    e.landmark_pose = MaxAbsDiff(d_pose, Numeric(3 * nl, model.pose_size(), pose, landmarks_at_pose));
+    e.landmark_pose =
+        MaxAbsDiff(d_pose, Numeric(3 * nl, model.pose_size(), pose, landmarks_at_pose));
     if (model.num_shapes() > 0) {
       e.landmark_shape =
           MaxAbsDiff(d_shape, Numeric(3 * nl, model.num_shapes(), shape, landmarks_at_shape));
