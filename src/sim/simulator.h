@@ -1,0 +1,65 @@
+#pragma once
+
+// The simulator: a subject moving in a room in front of a simulated Kinect v1, written as a
+// bodies-seq/1 folder with ground truth (DESIGN.md "Synthetic sequences and the sensor model",
+// "On-disk sequence format"). Frames are rendered and written one at a time (streamed), so memory
+// does not grow with the sequence length.
+//
+// Frames: the model frame (Y up, person faces +Z) is placed in the world by world_from_model
+// (soles on the floor y = 0, at the origin); the camera stands on the +Z side looking back at the
+// person. Ground-truth poses are expressed in the CAMERA frame: posing the subject's model with
+// gt frames[i].pose gives vertices in camera coordinates, as the tracker estimates them.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/camera.h"
+#include "model/body_model.h"
+#include "sim/kinect_noise.h"
+#include "sim/scene.h"
+#include "sim/subject.h"
+#include "sim/tracker_sim.h"
+
+namespace bodies {
+
+struct SimulatorOptions {
+  std::uint64_t seed = 1;
+  int frames = 300;
+  double fps = 30.0;
+  std::string motion = "turn";  // turn | walk | arms | bvh:FILE
+  SubjectOptions subject;
+  bool noise = true;  // Kinect v1 model; false = ideal depth rounded to mm
+  bool rgb = true;
+  bool landmarks = true;
+  PinholeCamera camera;  // 640x480, Kinect v1 intrinsics (core/camera.h)
+  // Camera placement, each drawn uniformly from [min, max] with the seed (a tripod at chest
+  // height, 2.2-2.8 m from the person: the whole body fits the 43 degree vertical field of view).
+  double camera_distance_min_m = 2.3;
+  double camera_distance_max_m = 2.7;
+  double camera_height_min_m = 0.9;
+  double camera_height_max_m = 1.2;
+  double look_at_height_m = 0.95;  // the camera aims at this height on the person's axis
+  SceneOptions scene;
+  KinectNoiseOptions kinect;
+  TrackerSimOptions tracker;  // its seed is replaced by one derived from `seed`
+  void Check() const;         // InputError on a non-positive frame count, fps or range
+};
+
+// Writes the sequence to `folder` (created; an existing folder is replaced only when it holds a
+// previous bodies-seq, otherwise InputError). Everything is written to a sibling temporary folder
+// first and renamed at the end, so a failure leaves no half-written sequence.
+// `model_spec` is recorded in gt.json. `progress(done, total)` is called after each frame.
+void SimulateSequence(const BodyModel& model, const std::string& model_spec,
+                      const SimulatorOptions& options, const std::string& folder,
+                      const std::function<void(int, int)>& progress = {});
+
+// The camera-frame pose equivalent to a model-frame pose: posing with the result gives
+// camera_from_model applied to the vertices posed with `pose_in_model` (root rotation and
+// translation absorb the rigid transform). `root_rest_head` is the root bone's rest head at the
+// subject's shape.
+Eigen::VectorXd PoseInCamera(const Eigen::VectorXd& pose_in_model,
+                             const Eigen::Isometry3d& camera_from_model,
+                             const Eigen::Vector3d& root_rest_head);
+
+}  // namespace bodies
