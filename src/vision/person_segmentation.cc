@@ -1,0 +1,206 @@
+#include "vision/person_segmentation.h"
+
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+
+namespace bodies {
+namespace {
+
+constexpr std::uint8_t kMaskOn = 255;
+
+float ContinuityThreshold(const SegmentationOptions& options, float z) {
+  return options.neighbour_jump_m + options.neighbour_jump_per_m2 * z * z;
+}
+
+bool InsideBox(const Eigen::Vector3f& p, const Eigen::Vector3f& box_min,
+               const Eigen::Vector3f& box_max) {
+  return (p.array() >= box_min.array()).all() && (p.array() <= box_max.array()).all();
+}
+
+}  // namespace
+
+void SegmentationOptions::Check() const {
+  if (!(neighbour_jump_m > 0.0f && neighbour_jump_per_m2 >= 0.0f)) {
+    ThrowInputError("segmentation options", "neighbour jump must be > 0");
+  }
+  if (!(floor_distance_m >= 0.0f && seed_depth_tolerance_m > 0.0f)) {
+    ThrowInputError("segmentation options", "floor_distance_m >= 0 and seed_depth_tolerance_m > 0");
+  }
+  if (!(min_person_height_m > 0.0f && max_person_height_m > min_person_height_m &&
+        max_person_width_m > 0.0f && min_person_pixels > 0)) {
+    ThrowInputError("segmentation options", "person size limits must be positive and ordered");
+  }
+}
+
+PersonSegmenter::PersonSegmenter(const SegmentationOptions& options) : options_(options) {
+  options_.Check();
+}
+
+void PersonSegmenter::MarkEligible(const OrganizedPoints& points, const FloorPlane* floor) {
+  const int width = points.width();
+  const int height = points.height();
+  if (eligible_.width() != width || eligible_.height() != height) {
+    eligible_.Resize(width, height);
+    labels_.Resize(width, height);
+  }
+  labels_.Fill(0);
+  queue_.reserve(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  const bool remove_floor = floor != nullptr && floor->found();
+  for (int y = 0; y < height; ++y) {
+    const float* z_row = points.depth_m().row(y);
+    const Eigen::Vector3f* p_row = points.points().row(y);
+    std::uint8_t* e_row = eligible_.row(y);
+    for (int x = 0; x < width; ++x) {
+      bool eligible = z_row[x] > 0.0f;
+      if (eligible && remove_floor)
+        eligible = floor->HeightOf(p_row[x]) > options_.floor_distance_m;
+      e_row[x] = eligible ? 1 : 0;
+    }
+  }
+}
+
+int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen::Vector3f& box_min,
+                          const Eigen::Vector3f& box_max) {
+  const int width = points.width();
+  const int height = points.height();
+  const float* depth = points.depth_m().data();
+  const Eigen::Vector3f* cloud = points.points().data();
+  std::int32_t* labels = labels_.data();
+  const std::uint8_t* eligible = eligible_.data();
+  std::size_t head = 0;
+  while (head < queue_.size()) {
+    const std::int32_t index = queue_[head++];
+    const int x = index % width;
+    const int y = index / width;
+    const float z = depth[index];
+    const float threshold = ContinuityThreshold(options_, z);
+    const auto visit = [&](std::int32_t neighbour) {
+      if (labels[neighbour] != 0 || eligible[neighbour] == 0) return;
+      if (std::abs(depth[neighbour] - z) > threshold) return;
+      if (!InsideBox(cloud[neighbour], box_min, box_max)) return;
+      labels[neighbour] = label;
+      queue_.push_back(neighbour);
+    };
+    if (x > 0) visit(index - 1);
+    if (x + 1 < width) visit(index + 1);
+    if (y > 0) visit(index - width);
+    if (y + 1 < height) visit(index + width);
+  }
+  const int count = static_cast<int>(queue_.size());
+  queue_.clear();
+  return count;
+}
+
+int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const FloorPlane* floor,
+                                      std::span<const Eigen::Vector3f> seeds_in_camera,
+                                      Image<std::uint8_t>* mask) {
+  BODIES_CHECK(mask != nullptr, "null output");
+  MarkEligible(points, floor);
+  const PinholeCamera& camera = points.camera();
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f box_min = Eigen::Vector3f::Constant(kInfinity);
+  Eigen::Vector3f box_max = Eigen::Vector3f::Constant(-kInfinity);
+  constexpr int kLabel = 1;
+  queue_.clear();
+  for (const Eigen::Vector3f& seed : seeds_in_camera) {
+    if (!seed.allFinite() || !(seed.z() > 0.0f)) continue;
+    box_min = box_min.cwiseMin(seed);
+    box_max = box_max.cwiseMax(seed);
+    const Eigen::Vector2d pixel = camera.Project(seed.cast<double>());
+    const auto x = static_cast<int>(std::lround(pixel.x()));
+    const auto y = static_cast<int>(std::lround(pixel.y()));
+    if (!points.depth_m().InBounds(x, y)) continue;
+    if (eligible_(x, y) == 0 || labels_(x, y) != 0) continue;
+    if (std::abs(points.depth_m()(x, y) - seed.z()) > options_.seed_depth_tolerance_m) continue;
+    labels_(x, y) = kLabel;
+    queue_.push_back(y * points.width() + x);
+  }
+  if (options_.seed_box_margin_m > 0.0f) {
+    box_min.array() -= options_.seed_box_margin_m;
+    box_max.array() += options_.seed_box_margin_m;
+  } else {
+    box_min.setConstant(-kInfinity);
+    box_max.setConstant(kInfinity);
+  }
+  mask->Resize(points.width(), points.height());
+  if (queue_.empty()) return 0;
+  const int count = Grow(points, kLabel, box_min, box_max);
+  for (std::size_t i = 0; i < labels_.size(); ++i)
+    mask->data()[i] = labels_.data()[i] == kLabel ? kMaskOn : 0;
+  return count;
+}
+
+int PersonSegmenter::SegmentStandingPerson(const OrganizedPoints& points, const FloorPlane* floor,
+                                           Image<std::uint8_t>* mask) {
+  BODIES_CHECK(mask != nullptr, "null output");
+  MarkEligible(points, floor);
+  const int width = points.width();
+  const int height = points.height();
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
+  const Eigen::Vector3f no_min = Eigen::Vector3f::Constant(-kInfinity);
+  const Eigen::Vector3f no_max = Eigen::Vector3f::Constant(kInfinity);
+  // Label every blob; label k lives in blobs_[k - 1].
+  int next_label = 1;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (eligible_(x, y) == 0 || labels_(x, y) != 0) continue;
+      labels_(x, y) = next_label;
+      queue_.push_back(y * width + x);
+      Grow(points, next_label, no_min, no_max);
+      ++next_label;
+    }
+  }
+  const bool has_floor = floor != nullptr && floor->found();
+  const Eigen::Vector3f up =
+      has_floor ? floor->normal_in_camera : Eigen::Vector3f(0.0f, -1.0f, 0.0f);
+  // The horizontal direction across the view: the camera's x axis made perpendicular to up.
+  const Eigen::Vector3f lateral = (Eigen::Vector3f::UnitX() - up.x() * up).normalized();
+  blobs_.assign(static_cast<std::size_t>(next_label - 1),
+                Blob{0, 0.0, 0.0, kInfinity, -kInfinity, kInfinity, -kInfinity});
+  for (int y = 0; y < height; ++y) {
+    const std::int32_t* l_row = labels_.row(y);
+    const Eigen::Vector3f* p_row = points.points().row(y);
+    for (int x = 0; x < width; ++x) {
+      if (l_row[x] == 0) continue;
+      Blob& blob = blobs_[static_cast<std::size_t>(l_row[x] - 1)];
+      const Eigen::Vector3f& p = p_row[x];
+      const float h = has_floor ? floor->HeightOf(p) : up.dot(p);
+      const float s = lateral.dot(p);
+      ++blob.pixels;
+      blob.sum_u += x;
+      blob.sum_v += y;
+      blob.min_height = std::min(blob.min_height, h);
+      blob.max_height = std::max(blob.max_height, h);
+      blob.min_lateral = std::min(blob.min_lateral, s);
+      blob.max_lateral = std::max(blob.max_lateral, s);
+    }
+  }
+  const double centre_u = 0.5 * (width - 1);
+  const double centre_v = 0.5 * (height - 1);
+  int chosen = 0;
+  double chosen_distance2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < blobs_.size(); ++i) {
+    const Blob& blob = blobs_[i];
+    if (blob.pixels < options_.min_person_pixels) continue;
+    // With a floor the top is measured from it; without, from the blob's own lowest point.
+    const float top = has_floor ? blob.max_height : blob.max_height - blob.min_height;
+    if (top < options_.min_person_height_m || top > options_.max_person_height_m) continue;
+    if (blob.max_lateral - blob.min_lateral > options_.max_person_width_m) continue;
+    const double du = blob.sum_u / blob.pixels - centre_u;
+    const double dv = blob.sum_v / blob.pixels - centre_v;
+    const double distance2 = du * du + dv * dv;
+    if (distance2 < chosen_distance2) {
+      chosen_distance2 = distance2;
+      chosen = static_cast<int>(i) + 1;
+    }
+  }
+  mask->Resize(width, height);
+  if (chosen == 0) return 0;
+  for (std::size_t i = 0; i < labels_.size(); ++i)
+    mask->data()[i] = labels_.data()[i] == chosen ? kMaskOn : 0;
+  return blobs_[static_cast<std::size_t>(chosen - 1)].pixels;
+}
+
+}  // namespace bodies

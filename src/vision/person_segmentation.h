@@ -1,0 +1,82 @@
+#pragma once
+
+// Person mask in a cluttered scene, without a proprietary user mask: floor points are removed,
+// then the person is the region of depth-continuous pixels grown from seeds (the previous
+// pose's vertices, or the landmarks), optionally kept inside a 3D box around the seeds. For the
+// first frame without landmarks, SegmentStandingPerson picks the human-sized blob nearest the
+// image centre.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/image.h"
+#include "vision/floor_plane.h"
+#include "vision/organized_points.h"
+
+namespace bodies {
+
+struct SegmentationOptions {
+  // Two 4-neighbours belong to one surface when their depths differ by at most
+  // neighbour_jump_m + neighbour_jump_per_m2 * z^2: two Kinect v1 quantization steps
+  // (z^2 / 348 m each) above a 2 cm floor, so that slanted surfaces far away stay connected.
+  float neighbour_jump_m = 0.02f;
+  float neighbour_jump_per_m2 = 2.0f / 348.0f;
+  // Points less than this above the floor plane (or below it) are floor. Covers the floor's
+  // noise band at 3 m; costs the soles of the feet.
+  float floor_distance_m = 0.04f;
+  // A seed is used only when the measured depth at its pixel is within this of the seed's z
+  // (a projected vertex that lands on the background must not seed the background).
+  float seed_depth_tolerance_m = 0.15f;
+  // Growth stays inside the seeds' 3D bounding box grown by this margin; <= 0 disables the box.
+  float seed_box_margin_m = 0.3f;
+  // Seedless initialisation: a standing person's blob.
+  float min_person_height_m = 1.0f;  // top of the blob above the floor
+  float max_person_height_m = 2.2f;
+  float max_person_width_m = 1.2f;  // horizontal extent across the view
+  int min_person_pixels = 500;
+
+  void Check() const;  // throws InputError
+};
+
+// Mask convention: 255 = person, 0 = not person (OpenCV's binary masks).
+class PersonSegmenter {
+ public:
+  explicit PersonSegmenter(const SegmentationOptions& options = {});
+
+  // Grows the person from the seeds (camera-frame points). `floor` may be null or not found
+  // (no floor removal). Returns the pixel count of the mask; 0 when no seed lands on data.
+  int SegmentFromSeeds(const OrganizedPoints& points, const FloorPlane* floor,
+                       std::span<const Eigen::Vector3f> seeds_in_camera, Image<std::uint8_t>* mask);
+
+  // Seedless: of the non-floor depth-connected blobs of human size (top between
+  // min_person_height_m and max_person_height_m above the floor, narrower than
+  // max_person_width_m, so walls and furniture are out), the one whose centroid is nearest the
+  // image centre. Without a found floor, heights are measured along the floor options' rough
+  // up (-y) from the blob's lowest point. Returns the pixel count, 0 when no blob qualifies.
+  int SegmentStandingPerson(const OrganizedPoints& points, const FloorPlane* floor,
+                            Image<std::uint8_t>* mask);
+
+ private:
+  // eligible_(x, y) = 1 where the pixel has data and is not floor.
+  void MarkEligible(const OrganizedPoints& points, const FloorPlane* floor);
+  // Region growing (4-connected, depth-continuous, eligible, inside the box) from the pixels
+  // already in queue_, labelling them `label` in labels_. Returns the region's pixel count.
+  int Grow(const OrganizedPoints& points, int label, const Eigen::Vector3f& box_min,
+           const Eigen::Vector3f& box_max);
+
+  SegmentationOptions options_;
+  Image<std::uint8_t> eligible_;
+  Image<std::int32_t> labels_;  // 0 = unlabelled
+  std::vector<std::int32_t> queue_;
+  struct Blob {
+    int pixels = 0;
+    double sum_u = 0, sum_v = 0;
+    float min_height = 0, max_height = 0, min_lateral = 0, max_lateral = 0;
+  };
+  std::vector<Blob> blobs_;
+};
+
+}  // namespace bodies
