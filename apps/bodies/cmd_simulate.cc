@@ -1,0 +1,58 @@
+// bodies simulate --out DIR [--model SPEC] [--subject random|mean] [--seed N] [--frames N]
+//                 [--motion turn|walk|arms|bvh:FILE] [--noise kinect1|none] [--no-rgb]
+//                 [--no-landmarks]
+
+#include <cstdio>
+#include <memory>
+
+#include "apps/bodies/commands.h"
+#include "apps/bodies/progress_bar.h"
+#include "core/error.h"
+#include "model/model_spec.h"
+#include "sim/simulator.h"
+
+namespace bodies::app {
+
+void AddSimulateCommand(CLI::App& app) {
+  struct Args {
+    ModelOptions model;
+    std::string out;
+    std::string noise = "kinect1";
+    bool no_rgb = false;
+    bool no_landmarks = false;
+    SimulatorOptions sim;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "Write a synthetic Kinect-like sequence with ground truth");
+  AddModelOptions(*cmd, args->model, /*with_shape=*/false);
+  cmd->add_option("--out", args->out, "Output folder (bodies-seq/1)")->required();
+  cmd->add_option("--subject", args->sim.subject.kind, "random (seeded) or mean")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->sim.seed, "Seed of every random choice")->capture_default_str();
+  cmd->add_option("--frames", args->sim.frames, "Number of frames")->capture_default_str();
+  cmd->add_option("--motion", args->sim.motion, "turn, walk, arms or bvh:FILE")
+      ->capture_default_str();
+  cmd->add_option("--noise", args->noise, "kinect1 or none")->capture_default_str();
+  cmd->add_option("--displacement", args->sim.subject.bumps,
+                  "Number of smooth non-blendshape bumps added to the subject (0 = none)")
+      ->capture_default_str();
+  cmd->add_flag("--no-rgb", args->no_rgb, "Do not write RGB frames");
+  cmd->add_flag("--no-landmarks", args->no_landmarks, "Do not write landmarks.json");
+  cmd->callback([args] {
+    if (args->noise != "kinect1" && args->noise != "none") {
+      ThrowInputError("--noise " + args->noise, "expected 'kinect1' or 'none'");
+    }
+    args->sim.noise = args->noise == "kinect1";
+    args->sim.rgb = !args->no_rgb;
+    args->sim.landmarks = !args->no_landmarks;
+    const BodyModel model = LoadModel(args->model.spec, args->model.basis);
+    ProgressBar bar("simulate", args->sim.frames);
+    SimulateSequence(model, args->model.spec, args->sim, args->out,
+                     [&bar](int done, int) { bar.Update(done); });
+    bar.Finish();
+    std::printf("wrote %s (%d frames)\n", args->out.c_str(), args->sim.frames);
+  });
+}
+
+}  // namespace bodies::app
