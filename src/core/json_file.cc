@@ -1,0 +1,19 @@
+#include "core/json_file.h"
+
+#include <fstream>
+
+#include "core/error.h"
+
+namespace bodies {
+
+nlohmann::json ReadJsonFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowInputError(path, "cannot open " + what);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    ThrowInputError(path, std::string("bad JSON: ") + e.what());
+  }
+}
+
+}  // namespace bodies
