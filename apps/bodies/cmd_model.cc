@@ -8,6 +8,7 @@
 
 #include "apps/bodies/commands.h"
 #include "core/error.h"
+#include "core/json_file.h"
 #include "model/gltf_export.h"
 #include "model/mesh_export.h"
 #include "model/model_spec.h"
@@ -21,14 +22,7 @@ constexpr double kCentimetresPerMetre = 100.0;
 // A pose file is JSON: either an array of numbers in the layout of model/skinning.h, or an object
 // with such an array under "pose" (a frame of result.json or gt.json).
 Eigen::VectorXd ReadPoseFile(const std::string& path, const BodyModel& model) {
-  std::ifstream in(path);
-  if (!in) ThrowInputError(path, "cannot open pose file");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    ThrowInputError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "pose file");
   const nlohmann::json& values = j.is_object() && j.contains("pose") ? j["pose"] : j;
   if (!values.is_array())
     ThrowInputError(path, "expected an array of numbers or {\"pose\": [...]}");

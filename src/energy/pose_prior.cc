@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_file.h"
 
 namespace bodies {
 namespace {
@@ -139,14 +140,7 @@ void PosePrior::Save(const std::string& path) const {
 }
 
 PosePrior PosePrior::Load(const std::string& path) {
-  std::ifstream stream(path);
-  if (!stream) ThrowInputError(path, "cannot open pose prior file");
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInputError(path, std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json json = ReadJsonFile(path, "pose prior file");
   if (!json.is_object() || !json.contains("format") || json["format"] != kFormat) {
     ThrowInputError(path,
                     std::string("not a pose prior (expected \"format\": \"") + kFormat + "\")");

@@ -131,7 +131,7 @@ TEST(PosePrior, LoadRejectsBadFilesNamingThem) {
     }
   };
   const std::string head = R"({"format": "bodies-pose-prior/1", "dimension": 2, )";
-  expect_error("{\"format\": ", "invalid JSON");
+  expect_error("{\"format\": ", "bad JSON");
   expect_error(R"({"format": "other"})", "not a pose prior");
   expect_error(head + R"("mean": [0], "variances": [1], "modes": [[1, 0]]})",
                "\"mean\" has 1 values");

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_file.h"
 
 namespace bodies {
 namespace {
@@ -96,14 +97,7 @@ const LandmarksFrame* LandmarksFile::FindFrame(int index) const {
 }
 
 LandmarksFile ReadLandmarksFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError(path, "cannot open landmarks file");
-  json root;
-  try {
-    root = json::parse(in);
-  } catch (const json::parse_error& e) {
-    ThrowInputError(path, std::string("bad JSON: ") + e.what());
-  }
+  const json root = ReadJsonFile(path, "landmarks file");
   if (!root.is_object()) ThrowInputError(path, "expected a JSON object");
   LandmarksFile file;
   const auto joints = root.find("joints");

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_file.h"
 
 namespace bodies {
 namespace {
@@ -154,14 +155,8 @@ std::string FramePath(const std::string& folder, const std::string& pattern, int
 
 SequenceInfo ReadSequenceInfo(const std::string& folder) {
   const std::string path = Join(folder, kInfoFile);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError(path, "missing (not a bodies-seq/1 folder?)");
-  json root;
-  try {
-    root = json::parse(in);
-  } catch (const json::parse_error& e) {
-    ThrowInputError(path, std::string("bad JSON: ") + e.what());
-  }
+  if (!std::filesystem::exists(path)) ThrowInputError(path, "missing (not a bodies-seq/1 folder?)");
+  const json root = ReadJsonFile(path, "sequence description");
   if (!root.is_object()) ThrowInputError(path, "expected a JSON object");
   const json& format = Require(root, "format", path);
   if (!format.is_string() || format.get<std::string>() != kFormat) {
