@@ -137,4 +137,30 @@ TEST(BodiesCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
   EXPECT_FALSE(std::filesystem::exists(dir / "a.obj"));
 }
 
+TEST(BodiesCli, SimulateWritesASequenceAndRejectsBadOptions) {
+  const auto dir = TempDir("simulate");
+  const CliRun run =
+      RunBodies("simulate --out " + (dir / "seq").string() + " --frames 2 --no-rgb --seed 3");
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "seq" / "depth" / "000001.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "seq" / "rgb"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "seq" / "gt" / "gt.json"));
+  for (const std::string bad :
+       {"--noise bogus", "--motion bvh:/nonexistent/clip.bvh", "--frames 0", "--subject nobody"}) {
+    const CliRun b = RunBodies("simulate --out " + (dir / "bad").string() + " " + bad);
+    EXPECT_EQ(b.status, 2) << bad << "\n" << b.err;
+    EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << bad << "\n" << b.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "bad")) << bad;
+  }
+}
+
+TEST(BodiesCli, DemoRunsWithNothingDownloaded) {
+  const auto dir = TempDir("demo");
+  const CliRun run = RunBodies("demo --frames 3 --out " + (dir / "demo").string());
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.out.find("waist"), std::string::npos) << run.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "sequence" / "gt" / "gt.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "subject.glb"));
+}
+
 }  // namespace
