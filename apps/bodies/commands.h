@@ -12,6 +12,7 @@ namespace bodies::app {
 void AddModelCommands(CLI::App& app);
 void AddMeasureCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
+void AddFitCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 
 // Options shared by commands that take a body model.

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   bodies::app::AddModelCommands(app);
   bodies::app::AddMeasureCommand(app);
   bodies::app::AddSimulateCommand(app);
+  bodies::app::AddFitCommand(app);
   bodies::app::AddDemoCommand(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,102 @@
+#include "pipeline/session.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace bodies {
+namespace {
+
+nlohmann::json ReadGroundTruth(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) ThrowInputError(path, "cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    ThrowInputError(path, std::string("bad JSON: ") + e.what());
+  }
+}
+
+std::string GroundTruthPath(const std::string& folder) {
+  return (std::filesystem::path(folder) / "gt" / "gt.json").string();
+}
+
+}  // namespace
+
+Eigen::VectorXd ShapeFromGroundTruth(const BodyModel& model, const std::string& sequence_folder) {
+  const std::string path = GroundTruthPath(sequence_folder);
+  const nlohmann::json gt = ReadGroundTruth(path);
+  if (!gt.contains("shape") || !gt["shape"].is_object())
+    ThrowInputError(path, "missing object \"shape\"");
+  Eigen::VectorXd shape = Eigen::VectorXd::Zero(model.num_shapes());
+  for (const auto& [name, value] : gt["shape"].items()) {
+    const int k = model.FindBlendshape(name);
+    if (k < 0) ThrowInputError(path, "shape names unknown blendshape '" + name + "'");
+    if (!value.is_number() || !std::isfinite(value.get<double>()))
+      ThrowInputError(path, "shape weight of '" + name + "' is not a finite number");
+    shape[k] = value.get<double>();
+  }
+  return shape;
+}
+
+std::string ModelSpecFromGroundTruth(const std::string& sequence_folder) {
+  const std::string path = GroundTruthPath(sequence_folder);
+  if (!std::filesystem::exists(path)) return "";
+  const nlohmann::json gt = ReadGroundTruth(path);
+  if (!gt.contains("model") || !gt["model"].is_string())
+    ThrowInputError(path, "missing string \"model\"");
+  return gt["model"].get<std::string>();
+}
+
+FeatureObservations FeaturesOfFrame(const BodyModel& model, const LandmarksFile& landmarks,
+                                    int index) {
+  FeatureObservations features;
+  features.positions_in_camera.assign(model.landmarks.size(), std::nullopt);
+  features.confidence.assign(model.landmarks.size(), 0.0);
+  const LandmarksFrame* frame = landmarks.FindFrame(index);
+  if (!frame) return features;
+  for (std::size_t j = 0; j < model.landmarks.size(); ++j) {
+    const int column = landmarks.FindJoint(model.landmarks[j].name);
+    if (column < 0) continue;
+    features.positions_in_camera[j] = frame->positions[column];
+    features.confidence[j] = frame->confidence[column];
+  }
+  return features;
+}
+
+void TrackSequence(const BodyModel& model, const Eigen::VectorXd& shape, SequenceReader& reader,
+                   const TrackingSessionOptions& options,
+                   const std::function<void(const TrackedFrame&)>& on_frame,
+                   const PosePrior* prior) {
+  Tracker tracker(model, shape, options.tracker, prior);
+  const SequenceInfo& info = reader.info();
+  const bool landmarks = options.use_landmarks && info.has_landmarks();
+  Image<std::uint16_t> depth;
+  TrackedFrame frame;
+  frame.joints_camera.resize(model.landmarks.size());
+  Eigen::VectorXd joints;
+  for (int f = 0; f < reader.num_frames(); ++f) {
+    reader.ReadDepth(f, depth);
+    const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
+    FeatureObservations features;
+    if (landmarks) features = FeaturesOfFrame(model, reader.landmarks(), f);
+    const FeatureObservations* observed = landmarks ? &features : nullptr;
+    const bool first = f == 0;
+    if (first) {
+      frame.pose = tracker.InitialPose(depth, info.depth_scale, info.camera, observed, source);
+    }
+    frame.pose = tracker.TrackFrame(depth, info.depth_scale, info.camera, observed, frame.pose,
+                                    /*with_smoothness=*/!first, source);
+    frame.index = f;
+    frame.summary = tracker.summary();
+    tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
+    for (std::size_t j = 0; j < frame.joints_camera.size(); ++j)
+      frame.joints_camera[j] = joints.segment<3>(3 * static_cast<int>(j));
+    on_frame(frame);
+  }
+}
+
+}  // namespace bodies

@@ -1,0 +1,181 @@
+#pragma once
+// The per-frame tracker (paper §2.2-2.7, §3 "tracking"): with the body shape held fixed, the
+// skeleton pose of one depth frame, starting from the previous frame's pose.
+//
+//   depth -> organized points -> floor plane (fitted once, then reused) -> person mask grown from
+//   the previous pose's vertices (and the landmarks) -> depth contour;
+//   IK on the features alone (Eq. 1 + the prior), then `outer_iterations` times:
+//     projective point-to-plane correspondences (Eq. 2), contour correspondences (Eq. 3),
+//     Levenberg-Marquardt over features (FeatureWeightSchedule), surface, contour, prior
+//     (Eq. 4-6, or Eq. 7), smoothness (Eq. 8).
+//
+// Poses are in the CAMERA frame (layout in model/skinning.h): posing the model with them gives
+// camera-frame vertices, so every term runs with camera_from_model = identity. The tracker owns
+// every per-frame buffer and reuses it: after the first frame no loop allocates.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "energy/pose_problem.h"
+#include "model/skinning.h"
+#include "sim/rasterizer.h"
+#include "vision/depth_contour.h"
+#include "vision/depth_normals.h"
+#include "vision/floor_plane.h"
+#include "vision/mesh_silhouette.h"
+#include "vision/organized_points.h"
+#include "vision/person_segmentation.h"
+
+namespace bodies {
+
+struct TrackerOptions {
+  PoseProblemOptions problem;              // term weights (surface 1, contour 1.9e-5, ...)
+  FeatureWeightSchedule feature_schedule;  // 100, 25, 6.25, ... per outer iteration (§4.1)
+  // Outer iterations (new correspondences each); the paper averaged ~3.5 (Table 2).
+  int outer_iterations = 3;
+  // LM iterations of the initial IK on the features (the paper's 24.1) and of each outer
+  // iteration's full solve (the paper's 10.4).
+  int ik_iterations = 25;
+  int inner_iterations = 10;
+  // Ablation switches: the surface (Eq. 2) and contour (Eq. 3) terms.
+  bool use_surface = true;
+  bool use_contour = true;
+  // Projective association (§2.3): a vertex and its depth point farther apart than this, or with
+  // normals more than max_normal_angle_rad apart, are no correspondence.
+  double max_surface_distance_m = 0.10;
+  double max_normal_angle_rad = 1.0471975511965976;  // 60 degrees
+  // A projected vertex is visible when the render of the posed mesh at its pixel is within this
+  // of its depth (it is the surface the camera sees there, not one behind it).
+  double visibility_tolerance_m = 0.02;
+  // Every surface_vertex_stride-th template vertex is associated (1 = all).
+  int surface_vertex_stride = 2;
+  // Contour matching (§2.4): nearest depth-contour pixel within this distance whose 2D normal is
+  // within this angle of the silhouette vertex's.
+  double max_contour_distance_px = 20.0;
+  double max_contour_normal_angle_rad = 0.78539816339744831;  // 45 degrees
+  // Outlier gate (the simulated and real skeleton trackers jump now and then): a feature farther
+  // than this from the previous pose's joint is dropped for the frame. 0 = keep every feature.
+  double max_feature_jump_m = 0.25;
+  // Mask seeds: every seed_vertex_stride-th posed vertex of the previous pose.
+  int seed_vertex_stride = 16;
+  // §3: a frame whose rendered model overlaps the person mask by less than this is unreliable.
+  double min_overlap = 0.45;
+  // Seedless start: the visible surface is in front of the body's centre by about this much.
+  double surface_to_centre_depth_m = 0.1;
+  NormalOptions normals;
+  // The seedless start must accept a person in the model's rest A-pose: the default model's
+  // fingertips span about 1.3 m, beyond SegmentationOptions' 1.2 m width limit.
+  SegmentationOptions segmentation = [] {
+    SegmentationOptions o;
+    o.max_person_width_m = 1.8f;
+    return o;
+  }();
+  ContourOptions contour;
+  SilhouetteOptions silhouette;
+  FloorPlaneOptions floor;
+  void Check() const;  // throws InputError
+};
+
+// What happened in one TrackFrame.
+struct TrackerSummary {
+  double energy = 0;      // final total energy of the last LM solve
+  double overlap = 0;     // fraction of rendered model pixels on the person mask
+  bool reliable = false;  // overlap >= min_overlap (the paper's 45 % rule)
+  int iterations = 0;     // LM trial steps over all solves
+  SolverTermination termination = SolverTermination::kMaxIterations;  // of the last solve
+  int mask_pixels = 0;
+  bool swapped_landmarks = false;   // the features' left/right labels were swapped (facing away)
+  int surface_correspondences = 0;  // of the last outer iteration
+  int contour_correspondences = 0;
+  // Per-stage wall time (ms).
+  double preprocess_ms = 0;  // points, floor, segmentation, contour
+  double ik_ms = 0;
+  double correspondences_ms = 0;  // render, association, normals, silhouette (all outer its.)
+  double solve_ms = 0;            // LM of the outer iterations
+  double total_ms = 0;
+};
+
+class Tracker {
+ public:
+  // model and prior (may be null: neutral prior Eq. 7) must outlive the tracker. shape: S weights
+  // (empty = mean shape), fixed for the whole sequence.
+  Tracker(const BodyModel& model, const Eigen::VectorXd& shape, const TrackerOptions& options = {},
+          const PosePrior* prior = nullptr);
+
+  // A first pose for a frame without a previous one: an upright body (up = the floor normal, or
+  // -y without a floor), facing along the shoulders' normal (or facing the camera without
+  // features), its torso landmark on the observed torso (or its centre behind the seedless
+  // person blob's centroid). Throws InputError naming `source` when there is no person to start
+  // from.
+  Eigen::VectorXd InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
+                              const PinholeCamera& camera, const FeatureObservations* features,
+                              const std::string& source = "depth image");
+
+  // The pose of this frame. features: in model.landmarks order, or null. previous_pose: the
+  // previous frame's pose (or InitialPose); with_smoothness: apply Eq. (8) towards it.
+  Eigen::VectorXd TrackFrame(const Image<std::uint16_t>& depth, double depth_scale,
+                             const PinholeCamera& camera, const FeatureObservations* features,
+                             const Eigen::VectorXd& previous_pose, bool with_smoothness,
+                             const std::string& source = "depth image");
+
+  const TrackerSummary& summary() const { return summary_; }
+  const TrackerOptions& options() const { return options_; }
+  const Skinner& skinner() const { return skinner_; }
+  const Image<std::uint8_t>& person_mask() const { return mask_; }
+
+ private:
+  void Preprocess(const Image<std::uint16_t>& depth, double depth_scale,
+                  const PinholeCamera& camera, const std::string& source);
+  // Poses the skinner at `pose` and renders it at the depth resolution into render_.
+  void RenderPose(const Eigen::VectorXd& pose);
+  // Copies the features into gated_features_, dropping those that jumped away from the previous
+  // pose (max_feature_jump_m) when `gate`; all missing without features.
+  void GateFeatures(const FeatureObservations* features, bool gate);
+  void ComputeVertexNormals();
+  void FindSurfaceCorrespondences();
+  void FindContourCorrespondences();
+  double Overlap() const;
+
+  const BodyModel& model_;
+  TrackerOptions options_;
+  Skinner skinner_;
+  PoseProblem problem_;
+  LevenbergMarquardtOptions ik_solver_;
+  LevenbergMarquardtOptions inner_solver_;
+
+  OrganizedPoints points_;
+  FloorPlaneFinder floor_finder_;
+  FloorPlane floor_;
+  bool floor_fitted_ = false;
+  PersonSegmenter segmenter_;
+  NormalEstimator normal_estimator_;
+  DepthContourExtractor contour_extractor_;
+  MeshSilhouetteExtractor silhouette_extractor_;
+  Rasterizer rasterizer_;
+  RenderBuffers render_;
+  PinholeCamera camera_;
+
+  // Reused per-frame buffers.
+  Image<std::uint8_t> mask_;
+  Eigen::VectorXd posed_;                        // 3V posed vertices (camera frame)
+  std::vector<Eigen::Vector3d> vertex_normals_;  // posed, area-weighted
+  std::vector<Eigen::Vector3f> seeds_;
+  std::vector<ContourPixel> depth_contour_;
+  std::vector<SilhouetteVertex> silhouette_;
+  std::vector<int> candidate_vertices_;
+  std::vector<Eigen::Vector2i> candidate_pixels_;
+  std::vector<Eigen::Vector3f> candidate_normals_;
+  std::vector<SurfaceCorrespondence> surface_matches_;
+  std::vector<ContourCorrespondence> contour_matches_;
+  Eigen::VectorXd landmarks_;
+  FeatureObservations gated_features_;
+  std::vector<int> mirror_;  // per landmark, its left/right counterpart, or -1
+  TrackerSummary summary_;
+};
+
+}  // namespace bodies

@@ -1,0 +1,170 @@
+#include "pipeline/tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "model/default_model.h"
+#include "pipeline/session.h"
+#include "sim/simulator.h"
+
+namespace bodies {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A short, quarter-area sequence (320x240, intrinsics halved): the default model raising an arm
+// (half a second of "arms"), simulated once for every test of this file.
+constexpr int kFrames = 16;
+
+fs::path SequenceFolder() {
+  return fs::temp_directory_path() / ("bodies_tracker_test_" + std::to_string(::getpid()));
+}
+
+const std::string& SmallSequence() {
+  static const std::string folder = [] {
+    const fs::path dir = SequenceFolder();
+    fs::remove_all(dir);
+    SimulatorOptions o;
+    o.seed = 3;
+    o.frames = kFrames;
+    o.motion = "arms";
+    o.rgb = false;
+    o.camera.width = 320;
+    o.camera.height = 240;
+    o.camera.fx = o.camera.fy = 570.3 / 2;
+    o.camera.cx = 159.5;
+    o.camera.cy = 119.5;
+    SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
+    std::atexit([] { fs::remove_all(SequenceFolder()); });
+    return dir.string();
+  }();
+  return folder;
+}
+
+// Mean 3D error (metres) of the 15 tracker joints over the tracked frames, against gt.json.
+struct TrackingResult {
+  double mean_joint_error_m = 0;
+  double mean_overlap = 0;
+};
+
+TrackingResult TrackAndScore(const TrackingSessionOptions& options) {
+  const BodyModel& model = DefaultBodyModel();
+  SequenceReader reader(SmallSequence());
+  const Eigen::VectorXd shape = ShapeFromGroundTruth(model, SmallSequence());
+  std::ifstream in(fs::path(SmallSequence()) / "gt" / "gt.json");
+  const nlohmann::json gt = nlohmann::json::parse(in);
+  TrackingResult result;
+  int count = 0;
+  int frames = 0;
+  TrackSequence(model, shape, reader, options, [&](const TrackedFrame& frame) {
+    const nlohmann::json& joints = gt["frames"][frame.index]["joints_camera"];
+    for (std::size_t j = 0; j < model.landmarks.size(); ++j) {
+      const auto truth = joints[model.landmarks[j].name].get<std::vector<double>>();
+      result.mean_joint_error_m +=
+          (frame.joints_camera[j] - Eigen::Vector3d(truth[0], truth[1], truth[2])).norm();
+      ++count;
+    }
+    result.mean_overlap += frame.summary.overlap;
+    ++frames;
+  });
+  EXPECT_EQ(frames, kFrames);
+  result.mean_joint_error_m /= count;
+  result.mean_overlap /= frames;
+  return result;
+}
+
+// The default options' result, shared by the tests that need it (tracking takes most of a second).
+const TrackingResult& DefaultResult() {
+  static const TrackingResult result = TrackAndScore({});
+  return result;
+}
+
+TEST(Tracker, TracksMovingBodyWithLandmarksWithinThreeCentimetres) {
+  const TrackingResult& result = DefaultResult();
+  std::printf("with landmarks: mean joint error %.1f mm, overlap %.3f\n",
+              1000 * result.mean_joint_error_m, result.mean_overlap);
+  EXPECT_LT(result.mean_joint_error_m, 0.03);
+  EXPECT_GT(result.mean_overlap, 0.9);
+}
+
+TEST(Tracker, SurfaceTermImprovesJointError) {
+  const TrackingResult& with_surface = DefaultResult();
+  TrackingSessionOptions ablated;
+  ablated.tracker.use_surface = false;
+  const TrackingResult without = TrackAndScore(ablated);
+  std::printf("surface on %.1f mm, off %.1f mm\n", 1000 * with_surface.mean_joint_error_m,
+              1000 * without.mean_joint_error_m);
+  EXPECT_LT(with_surface.mean_joint_error_m, without.mean_joint_error_m);
+}
+
+TEST(Tracker, TracksFromDepthAloneWithinThreeCentimetres) {
+  TrackingSessionOptions options;
+  options.use_landmarks = false;
+  const TrackingResult result = TrackAndScore(options);
+  std::printf("without landmarks: mean joint error %.1f mm, overlap %.3f\n",
+              1000 * result.mean_joint_error_m, result.mean_overlap);
+  EXPECT_LT(result.mean_joint_error_m, 0.03);
+  EXPECT_GT(result.mean_overlap, 0.9);
+}
+
+// Mean 3D error (metres) of the tracker's posed joints against gt.json's frame `index`.
+double FrameJointError(const Tracker& tracker, int index) {
+  const BodyModel& model = DefaultBodyModel();
+  std::ifstream in(fs::path(SmallSequence()) / "gt" / "gt.json");
+  const nlohmann::json joints = nlohmann::json::parse(in)["frames"][index]["joints_camera"];
+  Eigen::VectorXd positions;
+  tracker.skinner().LandmarkJacobians(positions, nullptr, nullptr);
+  double error = 0;
+  for (std::size_t j = 0; j < model.landmarks.size(); ++j) {
+    const auto truth = joints[model.landmarks[j].name].get<std::vector<double>>();
+    error += (positions.segment<3>(3 * static_cast<int>(j)) -
+              Eigen::Vector3d(truth[0], truth[1], truth[2]))
+                 .norm();
+  }
+  return error / static_cast<double>(model.landmarks.size());
+}
+
+TEST(Tracker, UndoesLeftRightSwappedLandmarks) {
+  const BodyModel& model = DefaultBodyModel();
+  SequenceReader reader(SmallSequence());
+  const SequenceInfo& info = reader.info();
+  Tracker tracker(model, ShapeFromGroundTruth(model, SmallSequence()));
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(0, depth);
+  const FeatureObservations first = FeaturesOfFrame(model, reader.landmarks(), 0);
+  Eigen::VectorXd pose = tracker.InitialPose(depth, info.depth_scale, info.camera, &first);
+  pose = tracker.TrackFrame(depth, info.depth_scale, info.camera, &first, pose, false);
+  EXPECT_FALSE(tracker.summary().swapped_landmarks);
+
+  // Frame 1 with every left_* label exchanged with its right_* partner.
+  reader.ReadDepth(1, depth);
+  const FeatureObservations second = FeaturesOfFrame(model, reader.landmarks(), 1);
+  FeatureObservations swapped = second;
+  for (std::size_t j = 0; j < model.landmarks.size(); ++j) {
+    const std::string& name = model.landmarks[j].name;
+    if (name.rfind("left_", 0) != 0) continue;
+    const int partner = model.FindLandmark("right_" + name.substr(5));
+    ASSERT_GE(partner, 0);
+    std::swap(swapped.positions_in_camera[j], swapped.positions_in_camera[partner]);
+    std::swap(swapped.confidence[j], swapped.confidence[partner]);
+  }
+  tracker.TrackFrame(depth, info.depth_scale, info.camera, &swapped, pose, true);
+  EXPECT_TRUE(tracker.summary().swapped_landmarks);
+  EXPECT_LT(FrameJointError(tracker, 1), 0.03);
+}
+
+TEST(Tracker, RejectsInvalidOptions) {
+  TrackerOptions options;
+  options.max_surface_distance_m = 0;
+  EXPECT_THROW(options.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace bodies
