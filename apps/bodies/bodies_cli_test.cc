@@ -163,4 +163,27 @@ TEST(BodiesCli, DemoRunsWithNothingDownloaded) {
   EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "subject.glb"));
 }
 
+TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
+  const auto dir = TempDir("fit");
+  const std::string seq = (dir / "seq").string();
+  ASSERT_EQ(RunBodies("simulate --out " + seq + " --frames 3 --no-rgb --seed 4").status, 0);
+  const CliRun run =
+      RunBodies("fit " + seq + " --out " + (dir / "result").string() + " --track-only");
+  ASSERT_EQ(run.status, 0) << run.err;
+  std::ifstream in(dir / "result" / "result.json");
+  const auto result = nlohmann::json::parse(in);
+  EXPECT_EQ(result["format"], "bodies-result/1");
+  ASSERT_EQ(result["frames"].size(), 3u);
+  EXPECT_EQ(result["frames"][0]["joints_camera"].size(), 15u);
+  EXPECT_GT(result["frames"][0]["overlap"].get<double>(), 0.45);
+  EXPECT_GT(result["fps"].get<double>(), 0.0);
+  const CliRun shape_fit = RunBodies("fit " + seq + " --out " + (dir / "r2").string());
+  EXPECT_EQ(shape_fit.status, 2) << shape_fit.err;
+  const CliRun missing =
+      RunBodies("fit /nonexistent/seq --out " + (dir / "r3").string() + " --track-only");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/seq"), std::string::npos) << missing.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "r3" / "result.json"));
+}
+
 }  // namespace
