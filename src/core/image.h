@@ -4,12 +4,17 @@
 // when the size grows, so per-frame code does not allocate.
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/error.h"
 
 namespace bodies {
+
+// An 8-bit colour pixel: red, green, blue.
+using Rgb8 = std::array<std::uint8_t, 3>;
 
 template <typename T>
 class Image {

@@ -19,8 +19,6 @@
 
 namespace bodies {
 
-using Rgb8 = std::array<std::uint8_t, 3>;  // red, green, blue
-
 struct SequenceInfo {
   double fps = 30.0;
   PinholeCamera camera;        // width, height and intrinsics (depth and RGB share them)

@@ -26,8 +26,6 @@
 
 namespace bodies {
 
-using Rgb8 = std::array<std::uint8_t, 3>;
-
 // One mesh to draw. Non-owning: the arrays must outlive the Render() call.
 struct MeshView {
   std::span<const double> vertices;            // 3V: x0 y0 z0 x1 ..., in the mesh's own frame
