@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -23,7 +24,8 @@ struct CliRun {
 CliRun RunBodies(const std::string& args) {
   const auto dir = std::filesystem::temp_directory_path() / "bodies_cli_test";
   std::filesystem::create_directories(dir);
-  const std::string err_file = (dir / "stderr.txt").string();
+  // One file per process: CTest runs the tests of this binary in parallel processes.
+  const std::string err_file = (dir / ("stderr" + std::to_string(::getpid()) + ".txt")).string();
   const std::string command = std::string(BODIES_EXE) + " " + args + " 2>" + err_file;
   CliRun run;
   FILE* pipe = popen(command.c_str(), "r");
@@ -159,6 +161,7 @@ TEST(BodiesCli, DemoRunsWithNothingDownloaded) {
   const CliRun run = RunBodies("demo --frames 3 --out " + (dir / "demo").string());
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.out.find("waist"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("Tracked 3 frames"), std::string::npos) << run.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "sequence" / "gt" / "gt.json"));
   EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "subject.glb"));
 }

@@ -1,7 +1,9 @@
 // bodies demo: the README's main job. Simulates a random subject of the embedded default model
-// turning in front of a simulated Kinect v1, and reports what the ground truth holds. It needs
-// nothing downloaded. (Fitting and evaluation join it as the tracking and modelling stages land.)
+// turning in front of a simulated Kinect v1, tracks its pose with the true shape held fixed, and
+// reports the tracking error against the ground truth. It needs nothing downloaded. (The shape
+// fit and its evaluation join it when the modelling stage lands.)
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,7 @@
 #include "core/error.h"
 #include "model/gltf_export.h"
 #include "model/model_spec.h"
+#include "pipeline/session.h"
 #include "sim/simulator.h"
 
 namespace bodies::app {
@@ -78,11 +81,38 @@ void AddDemoCommand(CLI::App& app) {
     }
     std::printf("\nSimulated %d frames in %.1f s (%.1f frames/s).\n", args->frames, seconds,
                 args->frames / std::max(seconds, 1e-9));
+    // Tracking with the true shape (bodies fit --track-only --shape-from gt), scored against gt.
+    SequenceReader reader(sequence);
+    ProgressBar track_bar("track", reader.num_frames());
+    std::vector<double> errors_m;
+    const auto track_start = std::chrono::steady_clock::now();
+    TrackSequence(model, shape, reader, TrackingSessionOptions{}, [&](const TrackedFrame& frame) {
+      const nlohmann::json& truth = gt["frames"][frame.index]["joints_camera"];
+      for (std::size_t j = 0; j < frame.joints_camera.size(); ++j) {
+        const nlohmann::json& p = truth[model.landmarks[j].name];
+        const Eigen::Vector3d t(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+        errors_m.push_back((frame.joints_camera[j] - t).norm());
+      }
+      track_bar.Update(frame.index + 1);
+    });
+    track_bar.Finish();
+    const double track_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - track_start).count();
+    double mean = 0;
+    for (const double e : errors_m) mean += e;
+    mean /= static_cast<double>(std::max<std::size_t>(errors_m.size(), 1));
+    std::sort(errors_m.begin(), errors_m.end());
+    const double p95 = errors_m.empty() ? 0.0 : errors_m[(errors_m.size() * 95) / 100];
+    std::printf(
+        "Tracked %d frames with the true shape in %.1f s (%.1f frames/s): 3D error of the 15 "
+        "tracker joints mean %.1f cm, 95th percentile %.1f cm.\n",
+        reader.num_frames(), track_seconds, reader.num_frames() / std::max(track_seconds, 1e-9),
+        100 * mean, 100 * p95);
     std::printf("Outputs in %s: sequence/ (bodies-seq/1 with gt/), subject.glb\n",
                 args->out.c_str());
     std::printf(
-        "Fitting (bodies fit) and evaluation (bodies eval) are not built yet; they will join this "
-        "demo.\n");
+        "The shape fit (bodies fit without --track-only) and bodies eval are not built yet; "
+        "they will join this demo.\n");
   });
 }
 
