@@ -349,15 +349,8 @@ TEST(DefaultModel, JacobiansMatchFiniteDifferences) {
   for (int trial = 0; trial < 2; ++trial) {
     Eigen::VectorXd pose = testing::RandomPose(m, rng);
     if (trial == 1) testing::PutAtEulerSingularity(m, pose);
-    const testing::JacobianErrors e =
-        testing::CompareJacobians(m, pose, testing::RandomShape(m, rng), vertices);
-    EXPECT_LT(e.position, 1e-12);
-    EXPECT_LT(e.vertex_pose, kTolerance);
-    EXPECT_LT(e.vertex_shape, kTolerance);
-    EXPECT_LT(e.joint_pose, kTolerance);
-    EXPECT_LT(e.joint_shape, kTolerance);
-    EXPECT_LT(e.landmark_pose, kTolerance);
-    EXPECT_LT(e.landmark_shape, kTolerance);
+    testing::ExpectJacobianErrorsBelow(
+        testing::CompareJacobians(m, pose, testing::RandomShape(m, rng), vertices), kTolerance);
   }
 }
 

@@ -17,36 +17,16 @@
 #include "model/skinning.h"
 #include "testing/shared_data.h"
 #include "testing/skinning_checks.h"
+#include "testing/temp_folder.h"
 
-#if __has_include("model/makehuman.h")
 #include "model/makehuman.h"
-#define BODIES_HAVE_MAKEHUMAN 1
-#endif
 
 namespace bodies {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempFolder {
- public:
-  TempFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("bodies_" + std::string(info->test_suite_name()) + "_" +
-                                         info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-  bool Empty() const { return fs::directory_iterator(path_) == fs::directory_iterator(); }
-
- private:
-  fs::path path_;
-};
+using testing::TempFolder;
 
 // Cylindrical UVs, u = angle / 2 pi and v = height: the triangles across angle 0 get u near 1
 // on one side and near 0 on the other, a seam that splits the vertices there.
@@ -422,7 +402,6 @@ TEST(GlbExport, BadInputThrowsInputErrorNamingThePathAndWritesNothing) {
   }
 }
 
-#ifdef BODIES_HAVE_MAKEHUMAN
 TEST(GlbExport, MakeHumanGltfSkinningReproducesRestAndPosedMeshes) {
   BODIES_REQUIRE_SHARED(dir, "makehuman");
   TempFolder folder;
@@ -466,7 +445,6 @@ TEST(GlbExport, MakeHumanGltfSkinningReproducesRestAndPosedMeshes) {
   EXPECT_LT(exact_worst, 1e-4);
   EXPECT_LT(truncated_worst, 0.01);
 }
-#endif
 
 }  // namespace
 }  // namespace bodies

@@ -343,14 +343,8 @@ TEST_F(MakeHumanModelTest, RotatingUpperarmMovesOnlyItsWeightedSubtree) {
 void ExpectJacobiansMatch(const BodyModel& model, const Eigen::VectorXd& pose,
                           const Eigen::VectorXd& shape, std::mt19937& rng) {
   const std::vector<int> vertices = testing::SampleVertices(model, rng, kSampledVertexFraction);
-  const testing::JacobianErrors e = testing::CompareJacobians(model, pose, shape, vertices);
-  EXPECT_LT(e.position, 1e-12);
-  EXPECT_LT(e.vertex_pose, kJacobianTolerance);
-  EXPECT_LT(e.vertex_shape, kJacobianTolerance);
-  EXPECT_LT(e.joint_pose, kJacobianTolerance);
-  EXPECT_LT(e.joint_shape, kJacobianTolerance);
-  EXPECT_LT(e.landmark_pose, kJacobianTolerance);
-  EXPECT_LT(e.landmark_shape, kJacobianTolerance);
+  testing::ExpectJacobianErrorsBelow(testing::CompareJacobians(model, pose, shape, vertices),
+                                     kJacobianTolerance);
 }
 
 TEST_F(MakeHumanModelTest, JacobiansMatchFiniteDifferencesAtRandomPosesAndShapes) {

@@ -17,32 +17,14 @@
 #include "core/error.h"
 #include "model/primitive_models.h"
 #include "testing/skinning_checks.h"
+#include "testing/temp_folder.h"
 
 namespace bodies {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh empty folder per test, removed afterwards.
-class TempFolder {
- public:
-  TempFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("bodies_" + std::string(info->test_suite_name()) + "_" +
-                                         info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempFolder() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-  int Entries() const { return static_cast<int>(std::distance(fs::directory_iterator(path_), {})); }
-
- private:
-  fs::path path_;
-};
+using testing::TempFolder;
 
 BodyModel SmallBranchedCylinder() {
   CylinderModelOptions o;

@@ -93,14 +93,8 @@ void ExpectJacobiansMatch(const BodyModel& model, const Eigen::VectorXd& pose,
                           const Eigen::VectorXd& shape) {
   std::vector<int> vertices(model.num_vertices());
   for (int i = 0; i < model.num_vertices(); ++i) vertices[i] = i;
-  const testing::JacobianErrors e = testing::CompareJacobians(model, pose, shape, vertices);
-  EXPECT_LT(e.position, 1e-12);
-  EXPECT_LT(e.vertex_pose, kJacobianTolerance);
-  EXPECT_LT(e.vertex_shape, kJacobianTolerance);
-  EXPECT_LT(e.joint_pose, kJacobianTolerance);
-  EXPECT_LT(e.joint_shape, kJacobianTolerance);
-  EXPECT_LT(e.landmark_pose, kJacobianTolerance);
-  EXPECT_LT(e.landmark_shape, kJacobianTolerance);
+  testing::ExpectJacobianErrorsBelow(testing::CompareJacobians(model, pose, shape, vertices),
+                                     kJacobianTolerance);
 }
 
 TEST(Skinning, JacobiansMatchFiniteDifferencesAtRandomPosesAndShapes) {

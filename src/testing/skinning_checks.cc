@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <gtest/gtest.h>
+
 #include "model/skinning.h"
 
 namespace bodies::testing {
@@ -147,6 +149,16 @@ JacobianErrors CompareJacobians(const BodyModel& model, const Eigen::VectorXd& p
     }
   }
   return e;
+}
+
+void ExpectJacobianErrorsBelow(const JacobianErrors& e, double tolerance) {
+  EXPECT_LT(e.position, 1e-12);
+  EXPECT_LT(e.vertex_pose, tolerance);
+  EXPECT_LT(e.vertex_shape, tolerance);
+  EXPECT_LT(e.joint_pose, tolerance);
+  EXPECT_LT(e.joint_shape, tolerance);
+  EXPECT_LT(e.landmark_pose, tolerance);
+  EXPECT_LT(e.landmark_shape, tolerance);
 }
 
 }  // namespace bodies::testing

@@ -33,6 +33,9 @@ struct JacobianErrors {
 JacobianErrors CompareJacobians(const BodyModel& model, const Eigen::VectorXd& pose,
                                 const Eigen::VectorXd& shape, const std::vector<int>& vertices);
 
+// EXPECTs every error of `e` below `tolerance` (and positions to agree to 1e-12 m).
+void ExpectJacobianErrorsBelow(const JacobianErrors& e, double tolerance);
+
 // Every vertex index in [0, V) with probability `fraction` (seeded), at least one.
 std::vector<int> SampleVertices(const BodyModel& model, std::mt19937& rng, double fraction);
 
