@@ -14,3 +14,4 @@ bodies_benchmark(shape_solver_bench SOURCES shape_solver_bench.cc DEPS bodies::s
 bodies_benchmark(vision_bench SOURCES vision_bench.cc ../src/vision/test_scenes.cc DEPS bodies::vision)
 bodies_benchmark(render_bench SOURCES render_bench.cc DEPS bodies::sim OpenCV::imgcodecs)
 bodies_benchmark(track_bench SOURCES track_bench.cc DEPS bodies::pipeline)
+bodies_benchmark(modeler_bench SOURCES modeler_bench.cc DEPS bodies::pipeline)

@@ -189,4 +189,113 @@ TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
   EXPECT_FALSE(std::filesystem::exists(dir / "r3" / "result.json"));
 }
 
+// ---------------------------------------------------------------------------------------------
+// bodies train-prior (pose prior from motion capture)
+
+TEST(BodiesCli, TrainPriorUsageAndMissingFolder) {
+  const auto dir = TempDir("train_prior_bad");
+  const CliRun help = RunBodies("train-prior --help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("--bvh"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--stride"), std::string::npos) << help.out;
+  const CliRun no_args = RunBodies("train-prior");
+  EXPECT_EQ(no_args.status, 2);
+  const std::string out = (dir / "prior.json").string();
+  const CliRun missing = RunBodies("train-prior --bvh /nonexistent/mocap --out " + out);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/mocap"), std::string::npos) << missing.err;
+  EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
+  const CliRun stride = RunBodies("train-prior --bvh " + dir.string() + " --stride 0 --out " + out);
+  EXPECT_EQ(stride.status, 2) << stride.err;
+  EXPECT_NE(stride.err.find("--stride 0"), std::string::npos) << stride.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(BodiesCli, TrainPriorWritesAPriorFromAFewClips) {
+  BODIES_REQUIRE_SHARED(cmu, "mocap/cmu");
+  const auto dir = TempDir("train_prior");
+  // Links, not copies: the clips stay outside data.
+  std::filesystem::create_directories(dir / "clips");
+  for (const char* name : {"02_03.bvh", "09_01.bvh"})
+    std::filesystem::create_symlink(std::filesystem::path(cmu) / name, dir / "clips" / name);
+  const std::string out = (dir / "prior.json").string();
+  const CliRun run = RunBodies("train-prior --bvh " + (dir / "clips").string() + " --out " + out);
+  ASSERT_EQ(run.status, 0) << run.err;
+  // (174 - 2) / 4 + 1 + (149 - 2) / 4 + 1 poses.
+  EXPECT_NE(run.out.find("trained on 81 poses from 2 clips"), std::string::npos) << run.out;
+  std::ifstream in(out);
+  const auto prior = nlohmann::json::parse(in);
+  EXPECT_EQ(prior["format"], "bodies-pose-prior/1");
+  EXPECT_EQ(prior["training_poses"].get<int>(), 81);
+  EXPECT_GE(prior["explained_fraction"].get<double>(), 0.9);
+  EXPECT_GE(prior["modes"].size(), 2u);
+  EXPECT_FALSE(prior["bone_names"].empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// bodies eval (accuracy against ground truth)
+
+TEST(BodiesCli, EvalRejectsUsageErrorsAndMissingFiles) {
+  const CliRun none = RunBodies("eval");
+  EXPECT_EQ(none.status, 2) << none.err;
+  const CliRun odd = RunBodies("eval /a /b /c");
+  EXPECT_EQ(odd.status, 2) << odd.err;
+  EXPECT_NE(odd.err.find("expected RESULT SEQ pairs, got 3 paths"), std::string::npos) << odd.err;
+  EXPECT_EQ(std::count(odd.err.begin(), odd.err.end(), '\n'), 1) << odd.err;
+  const CliRun missing = RunBodies("eval /nonexistent/res /nonexistent/seq");
+  EXPECT_EQ(missing.status, 2) << missing.err;
+  EXPECT_NE(missing.err.find("/nonexistent/res"), std::string::npos) << missing.err;
+  EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
+  EXPECT_TRUE(missing.out.empty()) << missing.out;
+}
+
+TEST(BodiesCli, EvalReportsJointsOfATrackOnlyFitAndMeasurementsWhenPresent) {
+  const auto dir = TempDir("eval");
+  const std::string seq = (dir / "seq").string();
+  const std::string res = (dir / "res").string();
+  ASSERT_EQ(RunBodies("simulate --out " + seq + " --frames 2 --no-rgb --seed 5").status, 0);
+  ASSERT_EQ(RunBodies("fit " + seq + " --out " + res + " --track-only").status, 0);
+
+  std::ifstream result_in(dir / "res" / "result.json");
+  auto result = nlohmann::json::parse(result_in);
+  const CliRun run = RunBodies("eval " + res + " " + seq);
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto report = nlohmann::json::parse(run.out);  // stdout holds the JSON only
+  EXPECT_EQ(report["format"], "bodies-eval/1");
+  ASSERT_EQ(report["sequences"].size(), 1u);
+  EXPECT_EQ(report["sequences"][0]["joints_cm"]["samples"].get<int>(), 2 * 15);
+  EXPECT_EQ(report["sequences"][0]["joints_cm"]["per_joint_mean"].size(), 15u);
+  EXPECT_GT(report["joints_cm"]["mean"].get<double>(), 0.0);
+  EXPECT_LT(report["joints_cm"]["mean"].get<double>(), 20.0);
+  if (!result.contains("measurements_cm")) {  // today's --track-only results
+    EXPECT_TRUE(report["sequences"][0]["measurements_cm"].is_null());
+    EXPECT_TRUE(report["accuracy_cm"].empty());
+    EXPECT_NE(run.err.find("joint errors only"), std::string::npos) << run.err;  // the table
+  }
+
+  // The same result with measurements 0.5 cm above the truth, evaluated twice: two sequences of
+  // one subject, an interval of zero width, and no spread.
+  std::ifstream gt_in(dir / "seq" / "gt" / "gt.json");
+  const auto gt = nlohmann::json::parse(gt_in);
+  for (const auto& [name, value] : gt["measurements_cm"].items())
+    result["measurements_cm"][name] = value.get<double>() + 0.5;
+  const std::string measured = (dir / "measured.json").string();
+  std::ofstream(measured) << result.dump();
+  const std::string out = (dir / "eval.json").string();
+  const CliRun twice = RunBodies("eval " + measured + " " + seq + " " + measured + " " + seq +
+                                 " --json-only --out " + out);
+  ASSERT_EQ(twice.status, 0) << twice.err;
+  EXPECT_TRUE(twice.err.empty()) << twice.err;
+  const auto two = nlohmann::json::parse(twice.out);
+  EXPECT_EQ(two["sequences_with_measurements"].get<int>(), 2);
+  EXPECT_NEAR(two["accuracy_cm"]["chest"]["mean_error"].get<double>(), 0.5, 1e-9);
+  EXPECT_EQ(two["accuracy_cm"]["chest"]["verdict"], "pass");
+  EXPECT_EQ(two["accuracy_cm"]["upper_arm"]["verdict"], "fail");  // 5 mm, limit 4 mm
+  EXPECT_EQ(two["accuracy_cm"]["height"]["verdict"], "no limit");
+  ASSERT_EQ(two["repeatability"]["groups"].size(), 1u);
+  EXPECT_NEAR(two["repeatability"]["mean_standard_deviation_cm"].get<double>(), 0.0, 1e-12);
+  std::ifstream written(out);
+  EXPECT_EQ(nlohmann::json::parse(written), two);
+}
+
 }  // namespace

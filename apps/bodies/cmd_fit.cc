@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "model/model_spec.h"
+#include "pipeline/fit_settings.h"
 #include "pipeline/session.h"
 
 namespace bodies::app {
@@ -36,19 +37,37 @@ void AddFitCommand(CLI::App& app) {
     std::string shape_from = "gt";
     bool no_landmarks = false;
     int threads = 0;
+    int frames = 0;
+    std::string config;
+    bool print_config = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("fit", "Track a depth sequence (and fit the body shape)");
-  cmd->add_option("sequence", args->sequence, "Sequence folder (bodies-seq/1)")->required();
-  cmd->add_option("--out", args->out, "Output folder")->required();
+  // Not ->required(): --print-config needs neither.
+  cmd->add_option("sequence", args->sequence, "Sequence folder (bodies-seq/1)");
+  cmd->add_option("--out", args->out, "Output folder");
   AddModelOptions(*cmd, args->model, /*with_shape=*/false);
   cmd->add_flag("--track-only", args->track_only, "Track the pose only, with the shape fixed");
   cmd->add_option("--shape-from", args->shape_from,
                   "Fixed shape for --track-only: gt (SEQ/gt/gt.json) or mean")
       ->capture_default_str();
   cmd->add_flag("--no-landmarks", args->no_landmarks, "Ignore the sequence's landmarks");
+  cmd->add_option("--config", args->config,
+                  "JSON file of energy weights and solver settings (see --print-config)");
+  cmd->add_flag("--print-config", args->print_config,
+                "Print every setting with its default value as a config file, and exit");
+  cmd->add_option("--frames", args->frames, "Use only the first N frames (0 = all)")
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all)")->capture_default_str();
   cmd->callback([args, cmd] {
+    FitSettings settings;
+    if (args->print_config) {
+      std::printf("%s\n", FitConfigJson(settings).dump(2).c_str());
+      return;
+    }
+    if (args->sequence.empty()) ThrowInputError("fit", "the sequence folder is required");
+    if (args->out.empty()) ThrowInputError("fit", "--out DIR is required");
+    if (!args->config.empty()) LoadFitConfig(args->config, &settings);
     if (!args->track_only) {
       ThrowInputError("fit", "only --track-only is implemented so far (the shape fit is not)");
     }
@@ -71,10 +90,15 @@ void AddFitCommand(CLI::App& app) {
                                       : Eigen::VectorXd::Zero(model.num_shapes());
 
     TrackingSessionOptions options;
+    options.tracker = settings.tracker;
     options.use_landmarks = !args->no_landmarks;
+    if (args->frames < 0) ThrowInputError("--frames", "must be >= 0");
+    options.max_frames = args->frames;
+    const int count =
+        args->frames > 0 ? std::min(args->frames, reader.num_frames()) : reader.num_frames();
     nlohmann::json frames = nlohmann::json::array();
     std::map<std::string, double> stage_ms;
-    ProgressBar bar("fit", reader.num_frames());
+    ProgressBar bar("fit", count);
     const auto start = std::chrono::steady_clock::now();
     TrackSequence(model, shape, reader, options, [&](const TrackedFrame& frame) {
       nlohmann::json joints = nlohmann::json::object();
@@ -87,6 +111,10 @@ void AddFitCommand(CLI::App& app) {
            {"pose", std::vector<double>(frame.pose.data(), frame.pose.data() + frame.pose.size())},
            {"energy", s.energy},
            {"overlap", s.overlap},
+           {"discrepancy_m", s.discrepancy_m},
+           {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},
+                                                              {"recovered", s.recovered}}
+                                             : nlohmann::json(nullptr)},
            {"used_for_shape", false},
            {"reason", s.reliable ? nlohmann::json(nullptr) : nlohmann::json("overlap below 45 %")},
            {"iterations", s.iterations},
@@ -101,7 +129,6 @@ void AddFitCommand(CLI::App& app) {
     bar.Finish();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const int count = reader.num_frames();
     nlohmann::json timings = nlohmann::json::object();
     for (const auto& [stage, ms] : stage_ms) timings[stage] = ms / count;
 

@@ -30,6 +30,9 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--subject", args->sim.subject.kind, "random (seeded) or mean")
       ->capture_default_str();
   cmd->add_option("--seed", args->sim.seed, "Seed of every random choice")->capture_default_str();
+  cmd->add_option("--subject-seed", args->sim.subject_seed,
+                  "Seed of the subject alone (0 = from --seed): same person, other sequence")
+      ->capture_default_str();
   cmd->add_option("--frames", args->sim.frames, "Number of frames")->capture_default_str();
   cmd->add_option("--motion", args->sim.motion, "turn, walk, arms or bvh:FILE")
       ->capture_default_str();

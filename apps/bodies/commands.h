@@ -14,6 +14,8 @@ void AddMeasureCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddFitCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
+void AddEvalCommand(CLI::App& app);
+void AddTrainPriorCommand(CLI::App& app);
 
 // Options shared by commands that take a body model.
 struct ModelOptions {

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   bodies::app::AddSimulateCommand(app);
   bodies::app::AddFitCommand(app);
   bodies::app::AddDemoCommand(app);
+  bodies::app::AddEvalCommand(app);
+  bodies::app::AddTrainPriorCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -81,8 +81,11 @@ struct PosePriorTermOptions {
   // residuals of 5 mm; a pose 3 standard deviations out along one mode like ~40 of them.
   double projection_weight = 1e-2;
   double deviation_weight = 1e-3;
-  // lambda of the neutral prior, Eq. (7), per rad^2 (used when no trained prior is given).
-  double neutral_weight = 1e-3;
+  // lambda of the neutral prior, Eq. (7), per rad^2 (used when no trained prior is given). On the
+  // simulated 360-degree turn without landmarks, 1e-3 let the arm hidden behind the torso in the
+  // side views drift away (mean joint error 225 mm over 150 frames), 1e-2 held it (16 mm), 3e-2
+  // held the visible limbs back from their motion (55 mm).
+  double neutral_weight = 1e-2;
   void Check() const;
 };
 

@@ -1,5 +1,6 @@
 #include "pipeline/session.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -78,18 +79,15 @@ void TrackSequence(const BodyModel& model, const Eigen::VectorXd& shape, Sequenc
   TrackedFrame frame;
   frame.joints_camera.resize(model.landmarks.size());
   Eigen::VectorXd joints;
-  for (int f = 0; f < reader.num_frames(); ++f) {
+  const int count = options.max_frames > 0 ? std::min(options.max_frames, reader.num_frames())
+                                           : reader.num_frames();
+  for (int f = 0; f < count; ++f) {
     reader.ReadDepth(f, depth);
     const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
     FeatureObservations features;
     if (landmarks) features = FeaturesOfFrame(model, reader.landmarks(), f);
     const FeatureObservations* observed = landmarks ? &features : nullptr;
-    const bool first = f == 0;
-    if (first) {
-      frame.pose = tracker.InitialPose(depth, info.depth_scale, info.camera, observed, source);
-    }
-    frame.pose = tracker.TrackFrame(depth, info.depth_scale, info.camera, observed, frame.pose,
-                                    /*with_smoothness=*/!first, source);
+    frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera, observed, source);
     frame.index = f;
     frame.summary = tracker.summary();
     tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);

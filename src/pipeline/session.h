@@ -16,6 +16,7 @@ namespace bodies {
 struct TrackingSessionOptions {
   TrackerOptions tracker;
   bool use_landmarks = true;  // false: track from depth alone (initialise from a standing pose)
+  int max_frames = 0;         // track only the first max_frames frames (0 = all)
 };
 
 struct TrackedFrame {

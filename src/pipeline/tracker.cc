@@ -1,8 +1,11 @@
 #include "pipeline/tracker.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "core/rotation.h"
@@ -45,6 +48,18 @@ void TrackerOptions::Check() const {
   require(max_feature_jump_m >= 0, "max_feature_jump_m must be >= 0");
   require(min_overlap >= 0 && min_overlap <= 1, "min_overlap must be in [0, 1]");
   require(surface_to_centre_depth_m >= 0, "surface_to_centre_depth_m must be >= 0");
+  require(prediction_gain >= 0 && prediction_gain <= 1, "prediction_gain must be in [0, 1]");
+  require(max_discrepancy_m > 0, "max_discrepancy_m must be > 0");
+  require(failure_discrepancy_ratio >= 1, "failure_discrepancy_ratio must be >= 1");
+  require(discrepancy_window >= 1, "discrepancy_window must be >= 1");
+  require(recovery_yaw_penalty_m >= 0, "recovery_yaw_penalty_m must be >= 0");
+  require(free_space_min_px >= 0 && free_space_weight >= 0,
+          "free_space_min_px and free_space_weight must be >= 0");
+  require(contour_robust_scale_px > 0 && surface_robust_scale_m > 0, "robust scales must be > 0");
+  require(discrepancy_truncation_m > 0, "discrepancy_truncation_m must be > 0");
+  require(border_margin_px >= 0, "border_margin_px must be >= 0");
+  for (const double yaw : recovery_yaw_offsets_rad)
+    require(std::isfinite(yaw), "recovery_yaw_offsets_rad must be finite");
 }
 
 Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
@@ -249,8 +264,36 @@ void Tracker::FindSurfaceCorrespondences() {
     const Eigen::Vector3d normal_d = normal.cast<double>();
     if ((point - posed_.segment<3>(3 * i)).norm() > options_.max_surface_distance_m) continue;
     if (normal_d.dot(vertex_normals_[i]) < min_cos) continue;
-    surface_matches_.push_back({i, point, normal_d, 1.0});
+    const double distance =
+        normal_d.dot(posed_.segment<3>(3 * i) - point) / options_.surface_robust_scale_m;
+    surface_matches_.push_back({i, point, normal_d, 1.0 / (1.0 + distance * distance)});
   }
+}
+
+void Tracker::ComputeFreeSpace() {
+  const int width = mask_.width();
+  const int height = mask_.height();
+  outside_.Resize(width, height);
+  outside_distance_.Resize(width, height);
+  nearest_label_.Resize(width, height);
+  mask_pixels_.clear();
+  // OpenCV labels the zero pixels of its input (here: the mask) 1, 2, ... in row-major order.
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const bool person = mask_(x, y) != 0;
+      outside_(x, y) = person ? 0 : 255;
+      if (person) mask_pixels_.emplace_back(x, y);
+    }
+  }
+  if (mask_pixels_.empty()) return;
+  cv::Mat outside(height, width, CV_8UC1, outside_.data());
+  cv::Mat distance(height, width, CV_32FC1, outside_distance_.data());
+  cv::Mat labels(height, width, CV_32SC1, nearest_label_.data());
+  cv::distanceTransform(outside, distance, labels, cv::DIST_L2, cv::DIST_MASK_5,
+                        cv::DIST_LABEL_PIXEL);
+  BODIES_CHECK(distance.data == reinterpret_cast<uchar*>(outside_distance_.data()) &&
+                   labels.data == reinterpret_cast<uchar*>(nearest_label_.data()),
+               "distanceTransform reallocated its output");
 }
 
 void Tracker::FindContourCorrespondences() {
@@ -261,7 +304,28 @@ void Tracker::FindContourCorrespondences() {
   contour_matches_.clear();
   const double min_cos = std::cos(options_.max_contour_normal_angle_rad);
   const double max_distance2 = options_.max_contour_distance_px * options_.max_contour_distance_px;
+  const float margin = static_cast<float>(options_.border_margin_px);
+  const float right = static_cast<float>(render_.triangle_id.width() - 1) - margin;
+  const float bottom = static_cast<float>(render_.triangle_id.height() - 1) - margin;
   for (const SilhouetteVertex& s : silhouette_) {
+    if (s.pixel.x() < margin || s.pixel.y() < margin || s.pixel.x() > right || s.pixel.y() > bottom)
+      continue;
+    const int px = static_cast<int>(std::lround(s.pixel.x()));
+    const int py = static_cast<int>(std::lround(s.pixel.y()));
+    if (!mask_pixels_.empty() && mask_.InBounds(px, py) && mask_(px, py) == 0 &&
+        outside_distance_(px, py) > options_.free_space_min_px) {
+      const int label = nearest_label_(px, py);
+      if (label >= 1 && label <= static_cast<int>(mask_pixels_.size())) {
+        const Eigen::Vector2d target =
+            mask_pixels_[static_cast<std::size_t>(label - 1)].cast<double>();
+        const Eigen::Vector2d away = s.pixel.cast<double>() - target;
+        if (away.norm() > 0) {
+          contour_matches_.push_back(
+              {s.vertex, target, away.normalized(), options_.free_space_weight});
+          continue;
+        }
+      }
+    }
     double best = max_distance2;
     int best_index = -1;
     for (std::size_t c = 0; c < depth_contour_.size(); ++c) {
@@ -275,8 +339,11 @@ void Tracker::FindContourCorrespondences() {
     }
     if (best_index < 0) continue;
     const ContourPixel& p = depth_contour_[best_index];
+    const Eigen::Vector2d normal = p.normal.cast<double>().normalized();
+    const double distance = normal.dot(s.pixel.cast<double>() - p.pixel.cast<double>()) /
+                            options_.contour_robust_scale_px;
     contour_matches_.push_back(
-        {s.vertex, p.pixel.cast<double>(), p.normal.cast<double>().normalized(), 1.0});
+        {s.vertex, p.pixel.cast<double>(), normal, 1.0 / (1.0 + distance * distance)});
   }
 }
 
@@ -293,6 +360,152 @@ double Tracker::Overlap() const {
     }
   }
   return rendered > 0 ? static_cast<double>(on_mask) / rendered : 0.0;
+}
+
+double Tracker::DepthDiscrepancy() const {
+  // Symmetric: a model off the person (render without mask) and a person the model misses (mask
+  // without render) both cost the truncation, so the score does not reward a shrinking overlap.
+  const float truncation = static_cast<float>(options_.discrepancy_truncation_m);
+  const Image<float>& observed = points_.depth_m();
+  double sum = 0;
+  int count = 0;
+  for (int y = 0; y < observed.height(); ++y) {
+    const std::int32_t* ids = render_.triangle_id.row(y);
+    const float* rendered = render_.depth_m.row(y);
+    const float* depth = observed.row(y);
+    const std::uint8_t* mask = mask_.row(y);
+    for (int x = 0; x < observed.width(); ++x) {
+      const bool model = ids[x] >= 0;
+      const bool person = mask[x] != 0;
+      if (!model && !person) continue;
+      ++count;
+      sum += model && person && depth[x] > 0
+                 ? std::min(std::abs(rendered[x] - depth[x]), truncation)
+                 : truncation;
+    }
+  }
+  return count > 0 ? sum / count : options_.discrepancy_truncation_m;
+}
+
+double Tracker::RecentDiscrepancy() {
+  const int count = std::min(discrepancy_count_, options_.discrepancy_window);
+  if (count == 0) return 0;
+  sorted_discrepancies_.assign(recent_discrepancies_.begin(),
+                               recent_discrepancies_.begin() + count);
+  std::nth_element(sorted_discrepancies_.begin(), sorted_discrepancies_.begin() + count / 2,
+                   sorted_discrepancies_.end());
+  return sorted_discrepancies_[static_cast<std::size_t>(count / 2)];
+}
+
+std::string Tracker::FailureReason() const {
+  if (summary_.overlap < options_.min_overlap) return "overlap below min_overlap";
+  if (summary_.discrepancy_m > options_.max_discrepancy_m)
+    return "depth discrepancy above max_discrepancy_m";
+  if (recent_median_ > 0 &&
+      summary_.discrepancy_m > options_.failure_discrepancy_ratio * recent_median_)
+    return "depth discrepancy jumped above the recent frames'";
+  return "";
+}
+
+Eigen::VectorXd Tracker::TurnedPose(const Eigen::VectorXd& pose, const Eigen::Vector3d& up,
+                                    double yaw_rad) {
+  const int torso = std::max(model_.FindLandmark("torso"), 0);
+  skinner_.SetPose(pose);
+  skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
+  const Eigen::Vector3d centre = landmarks_.segment<3>(3 * torso);
+  Eigen::VectorXd turned = pose;
+  const Eigen::Matrix3d rotation = Eigen::AngleAxisd(yaw_rad, up).toRotationMatrix() *
+                                   EulerToMatrix(EulerOrder::kYXZ, pose.segment<3>(3));
+  turned.segment<3>(3) = MatrixToEuler(EulerOrder::kYXZ, rotation);
+  skinner_.SetPose(turned);
+  skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
+  // Root translation moves every point by the same vector: put the torso back where it was.
+  turned.head<3>() += centre - landmarks_.segment<3>(3 * torso);
+  return turned;
+}
+
+Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double depth_scale,
+                                   const PinholeCamera& camera, const FeatureObservations* features,
+                                   const std::string& source) {
+  Eigen::VectorXd pose;
+  if (history_ == 0) {
+    pose = InitialPose(depth, depth_scale, camera, features, source);
+    pose =
+        TrackFrame(depth, depth_scale, camera, features, pose, /*with_smoothness=*/false, source);
+  } else {
+    Eigen::VectorXd predicted = previous_;
+    // Only the root: the body's global motion is smooth, while extrapolating joint angles would
+    // accelerate a limb that no data holds (an arm hidden behind the torso) away.
+    if (history_ >= 2)
+      predicted.head<6>() += options_.prediction_gain * (previous_ - before_).head<6>();
+    pose = TrackFrame(depth, depth_scale, camera, features, predicted, /*with_smoothness=*/true,
+                      source);
+  }
+  recent_median_ = RecentDiscrepancy();
+  std::string reason = FailureReason();
+  if (!reason.empty()) {
+    // Hypotheses, each tracked without the smoothness term (it would pull towards the failed
+    // prediction); the best by depth discrepancy wins, the failed pose included.
+    const TrackerSummary failed = summary_;
+    const double frame_ms = summary_.total_ms;
+    std::vector<Eigen::VectorXd> starts;
+    std::vector<double> yaws;  // |turn| of each start from the previous pose
+    if (history_ > 0) {
+      const Eigen::Vector3d up = floor_.found() ? floor_.normal_in_camera.cast<double>().eval()
+                                                : Eigen::Vector3d(0, -1, 0);
+      for (const double yaw : options_.recovery_yaw_offsets_rad) {
+        starts.push_back(TurnedPose(previous_, up, yaw));
+        yaws.push_back(std::abs(yaw));
+        starts.push_back(starts.back());
+        starts.back().tail(starts.back().size() - 6).setZero();
+        yaws.push_back(std::abs(yaw));
+      }
+    }
+    if (features) {
+      starts.push_back(InitialPose(depth, depth_scale, camera, features, source));
+      yaws.push_back(0);
+      mirrored_features_ = *features;
+      for (std::size_t j = 0; j < mirror_.size(); ++j) {
+        if (mirror_[j] < 0) continue;
+        const auto m = static_cast<std::size_t>(mirror_[j]);
+        mirrored_features_.positions_in_camera[j] = features->positions_in_camera[m];
+        mirrored_features_.confidence[j] = features->confidence[m];
+      }
+      starts.push_back(InitialPose(depth, depth_scale, camera, &mirrored_features_, source));
+      yaws.push_back(0);
+    }
+    TrackerSummary best_summary = failed;
+    double best_score = failed.discrepancy_m;
+    double extra_ms = 0;
+    for (std::size_t h = 0; h < starts.size(); ++h) {
+      const bool mirrored = features && h + 1 == starts.size();
+      const Eigen::VectorXd candidate =
+          TrackFrame(depth, depth_scale, camera, mirrored ? &mirrored_features_ : features,
+                     starts[h], /*with_smoothness=*/false, source);
+      extra_ms += summary_.total_ms;
+      const double score = summary_.discrepancy_m + options_.recovery_yaw_penalty_m * yaws[h];
+      if (score < best_score) {
+        best_score = score;
+        best_summary = summary_;
+        pose = candidate;
+      }
+    }
+    summary_ = best_summary;
+    summary_.total_ms = frame_ms + extra_ms;
+    summary_.recovery_attempted = true;
+    summary_.recovered = FailureReason().empty();
+    summary_.failure_reason = reason;
+    RenderPose(pose);  // leave the skinner and the render at the kept pose
+  }
+  before_ = previous_;
+  previous_ = pose;
+  history_ = std::min(history_ + 1, 2);
+  if (recent_discrepancies_.size() != static_cast<std::size_t>(options_.discrepancy_window))
+    recent_discrepancies_.assign(static_cast<std::size_t>(options_.discrepancy_window), 0.0);
+  recent_discrepancies_[static_cast<std::size_t>(
+      discrepancy_count_ % options_.discrepancy_window)] = summary_.discrepancy_m;
+  ++discrepancy_count_;
+  return pose;
 }
 
 Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double depth_scale,
@@ -321,6 +534,7 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   if (summary_.mask_pixels == 0)
     summary_.mask_pixels = segmenter_.SegmentStandingPerson(points_, floor, &mask_);
   contour_extractor_.Extract(points_.depth_m(), mask_, &depth_contour_);
+  if (options_.use_contour) ComputeFreeSpace();
   summary_.preprocess_ms = MillisecondsSince(frame_start);
 
   // --- IK on the features alone (Eq. 1 + prior), from the previous pose ---
@@ -369,6 +583,7 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
 
   RenderPose(pose);
   summary_.overlap = Overlap();
+  summary_.discrepancy_m = DepthDiscrepancy();
   summary_.reliable = summary_.overlap >= options_.min_overlap;
   summary_.energy = problem_.Cost(pose);
   summary_.termination = solve.termination;

@@ -14,6 +14,7 @@
 // every per-frame buffer and reuses it: after the first frame no loop allocates.
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -67,6 +68,44 @@ struct TrackerOptions {
   double min_overlap = 0.45;
   // Seedless start: the visible surface is in front of the body's centre by about this much.
   double surface_to_centre_depth_m = 0.1;
+  // TrackNext's constant-velocity prediction: a frame starts from the previous pose plus this
+  // fraction of the root's last frame-to-frame change (a person turning in place moves ~1 degree
+  // per frame; starting from the previous pose, the smoothness term holds the solve back and the
+  // lag grows). 0 = start from the previous pose (the paper).
+  double prediction_gain = 0.8;
+  // Tracking failure (TrackNext): the overlap below min_overlap, or the frame's depth
+  // discrepancy (DepthDiscrepancy) above max_discrepancy_m or above failure_discrepancy_ratio
+  // times the median of the last discrepancy_window frames. A well tracked Kinect frame scores
+  // 2-2.5 cm (mostly the truncated silhouette-edge pixels), a side view up to 3 cm; a limb lost
+  // adds a few millimetres, which the relative test sees and an absolute one cannot.
+  double max_discrepancy_m = 0.045;
+  double failure_discrepancy_ratio = 1.25;
+  int discrepancy_window = 30;
+  // The depth discrepancy truncates each pixel's error here, and charges it to pixels that only
+  // the render or only the person mask covers.
+  double discrepancy_truncation_m = 0.10;
+  // Recovery from a failure: the frame is re-tracked from the previous pose turned about the
+  // floor normal by each of these (radians), each once as it was and once with every joint
+  // angle back at the rest pose (a limb lost while hidden is found again from the rest pose);
+  // with features, from the features' pose (as labelled and mirrored) too. The hypothesis with
+  // the lowest discrepancy + recovery_yaw_penalty_m per radian of turn wins (a body seen from the
+  // side looks almost the same turned by 180 degrees; continuity decides).
+  std::vector<double> recovery_yaw_offsets_rad = {0.0, 0.4363323129985824, -0.4363323129985824};
+  double recovery_yaw_penalty_m = 0.01;
+  // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
+  // match d pixels away and a surface match d metres from its plane, so that a few far matches
+  // (a limb matched to the wrong edge) cannot outweigh the prior and the rest of the body.
+  double contour_robust_scale_px = 5.0;
+  double surface_robust_scale_m = 0.03;
+  // Free space: a silhouette vertex rendered farther than this off the person mask (where the
+  // camera sees no person) is pulled to the nearest mask pixel with this weight (relative to
+  // the contour weight). Without it a limb that left the data by more than
+  // max_contour_distance_px is held by nothing but the prior and never comes back.
+  double free_space_min_px = 3.0;
+  double free_space_weight = 0.1;
+  // Silhouette vertices this close to the image border are not matched to the depth contour:
+  // where the body leaves the image the render's edge is the border, not the person's outline.
+  int border_margin_px = 4;
   NormalOptions normals;
   // The seedless start must accept a person in the model's rest A-pose: the default model's
   // fingertips span about 1.3 m, beyond SegmentationOptions' 1.2 m width limit.
@@ -89,7 +128,15 @@ struct TrackerSummary {
   int iterations = 0;     // LM trial steps over all solves
   SolverTermination termination = SolverTermination::kMaxIterations;  // of the last solve
   int mask_pixels = 0;
-  bool swapped_landmarks = false;   // the features' left/right labels were swapped (facing away)
+  bool swapped_landmarks = false;  // the features' left/right labels were swapped (facing away)
+  // Mean truncated depth error over the pixels the render or the person mask covers (metres).
+  double discrepancy_m = 0;
+  // TrackNext: the frame failed (discrepancy or overlap) and was re-tracked from hypotheses;
+  // failure_reason says why it failed (empty when it did not), recovered whether the best
+  // hypothesis passed.
+  bool recovery_attempted = false;
+  bool recovered = false;
+  std::string failure_reason;
   int surface_correspondences = 0;  // of the last outer iteration
   int contour_correspondences = 0;
   // Per-stage wall time (ms).
@@ -123,6 +170,19 @@ class Tracker {
                              const Eigen::VectorXd& previous_pose, bool with_smoothness,
                              const std::string& source = "depth image");
 
+  // Tracks the next frame of a sequence: the first call starts from InitialPose; later ones from
+  // the constant-velocity prediction of the last two poses (prediction_gain), with Eq. (8)
+  // towards that prediction. A frame that fails (max_discrepancy_m, min_overlap) is re-tracked
+  // from hypotheses (recovery_yaw_offsets_rad, and the features' pose when there are features)
+  // and the best kept. StartSequence() forgets the history.
+  Eigen::VectorXd TrackNext(const Image<std::uint16_t>& depth, double depth_scale,
+                            const PinholeCamera& camera, const FeatureObservations* features,
+                            const std::string& source = "depth image");
+  void StartSequence() {
+    history_ = 0;
+    discrepancy_count_ = 0;
+  }
+
   const TrackerSummary& summary() const { return summary_; }
   const TrackerOptions& options() const { return options_; }
   const Skinner& skinner() const { return skinner_; }
@@ -139,7 +199,17 @@ class Tracker {
   void ComputeVertexNormals();
   void FindSurfaceCorrespondences();
   void FindContourCorrespondences();
+  // outside_distance_ and nearest_label_ of the current mask_.
+  void ComputeFreeSpace();
   double Overlap() const;
+  double DepthDiscrepancy() const;
+  // failure_reason of the current summary_, or "" when the frame was tracked.
+  std::string FailureReason() const;
+  // previous_ turned about `up` by `yaw_rad` about its torso landmark.
+  Eigen::VectorXd TurnedPose(const Eigen::VectorXd& pose, const Eigen::Vector3d& up,
+                             double yaw_rad);
+  // Median discrepancy of the recent frames (0 before the first).
+  double RecentDiscrepancy();
 
   const BodyModel& model_;
   TrackerOptions options_;
@@ -166,6 +236,12 @@ class Tracker {
   std::vector<Eigen::Vector3d> vertex_normals_;  // posed, area-weighted
   std::vector<Eigen::Vector3f> seeds_;
   std::vector<ContourPixel> depth_contour_;
+  // Distance (px) from each pixel off the mask to the nearest mask pixel, and which one
+  // (index into mask_pixels_ + 1; OpenCV's distance transform labels).
+  Image<std::uint8_t> outside_;
+  Image<float> outside_distance_;
+  Image<std::int32_t> nearest_label_;
+  std::vector<Eigen::Vector2i> mask_pixels_;
   std::vector<SilhouetteVertex> silhouette_;
   std::vector<int> candidate_vertices_;
   std::vector<Eigen::Vector2i> candidate_pixels_;
@@ -175,6 +251,15 @@ class Tracker {
   Eigen::VectorXd landmarks_;
   FeatureObservations gated_features_;
   std::vector<int> mirror_;  // per landmark, its left/right counterpart, or -1
+  FeatureObservations mirrored_features_;
+  std::vector<double> recent_discrepancies_;  // ring of the last discrepancy_window frames
+  std::vector<double> sorted_discrepancies_;
+  int discrepancy_count_ = 0;
+  double recent_median_ = 0;
+  // TrackNext's history: the last two poses (history_ of them valid).
+  Eigen::VectorXd previous_;
+  Eigen::VectorXd before_;
+  int history_ = 0;
   TrackerSummary summary_;
 };
 

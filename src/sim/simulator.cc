@@ -41,6 +41,10 @@ enum Stream : std::uint64_t {
   kNoiseStream
 };
 
+std::uint64_t SubjectSeed(const SimulatorOptions& options) {
+  return SubSeed(options.subject_seed != 0 ? options.subject_seed : options.seed, kSubjectStream);
+}
+
 nlohmann::json Vec3Json(const Eigen::Vector3d& v) {
   return nlohmann::json::array({v.x(), v.y(), v.z()});
 }
@@ -121,8 +125,7 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
 
   try {
     // --- subject, motion, camera, scene ---
-    const Subject subject =
-        MakeSubject(base_model, options.subject, SubSeed(options.seed, kSubjectStream));
+    const Subject subject = MakeSubject(base_model, options.subject, SubjectSeed(options));
     const BodyModel model = ModelOfSubject(base_model, subject);
     const Motion motion = MotionFromSpec(options.motion, model, options.frames, options.fps);
 
@@ -244,7 +247,7 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
         {"basis", model.basis_name},
         {"subject",
          {{"kind", options.subject.kind},
-          {"seed", options.seed},
+          {"seed", options.subject_seed != 0 ? options.subject_seed : options.seed},
           {"displacement_bumps", options.subject.bumps},
           {"displacement_max_mm", 1000.0 * subject.displacement.cwiseAbs().maxCoeff()}}},
         {"shape", shape_json},

@@ -25,6 +25,9 @@ namespace bodies {
 
 struct SimulatorOptions {
   std::uint64_t seed = 1;
+  // The subject's own seed, so that several sequences (other seeds: camera, noise, tracker) can
+  // show the same person (the repeatability of paper Table 1). 0: derived from `seed`.
+  std::uint64_t subject_seed = 0;
   int frames = 300;
   double fps = 30.0;
   std::string motion = "turn";  // turn | walk | arms | bvh:FILE

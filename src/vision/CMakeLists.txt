@@ -1,5 +1,6 @@
 bodies_library(vision
   SOURCES
+    contour_overlay.cc
     depth_contour.cc
     depth_normals.cc
     floor_plane.cc
@@ -7,7 +8,8 @@ bodies_library(vision
     organized_points.cc
     person_segmentation.cc
     region_gradient.cc
-  DEPS bodies::core OpenCV::imgproc)
+  DEPS bodies::core OpenCV::imgproc
+  PRIVATE_DEPS OpenCV::imgcodecs)
 
 # test_scenes.cc (analytic ray-cast depth scenes) is test and benchmark support, not library.
 bodies_test(vision_test
@@ -20,3 +22,6 @@ bodies_test(vision_test
     organized_points_test.cc
     person_segmentation_test.cc
   DEPS bodies::vision)
+
+bodies_test(contour_overlay_test SOURCES contour_overlay_test.cc
+  DEPS bodies::vision OpenCV::imgcodecs)

@@ -1,0 +1,174 @@
+#include "pipeline/modeler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "core/error.h"
+#include "core/parallel.h"
+
+namespace bodies {
+namespace {
+
+// Correspondence rows per chunk: Skinner::VertexJacobians runs a chunk this size inline (its own
+// parallel grain is 512 points), chunks are what runs in parallel, and every chunk has the same
+// size so that its buffers are never resized after the first frame.
+constexpr std::size_t kChunkRows = 256;
+
+bool FiniteNonNegative(double value) { return std::isfinite(value) && value >= 0; }
+
+// Checks the options before any member is built from them.
+const ModelerOptions& Checked(const ModelerOptions& options) {
+  options.Check();
+  return options;
+}
+
+}  // namespace
+
+void ModelerOptions::Check() const {
+  if (!FiniteNonNegative(surface_weight) || !FiniteNonNegative(contour_weight)) {
+    ThrowInputError("ModelerOptions", "surface_weight and contour_weight must be finite and >= 0");
+  }
+  if (!(std::isfinite(min_depth_m) && min_depth_m > 0)) {
+    ThrowInputError("ModelerOptions", "min_depth_m must be finite and > 0");
+  }
+  accumulation.Check();
+  solver.Check();
+}
+
+Modeler::Modeler(const BodyModel& model, const ModelerOptions& options)
+    : model_(model),
+      options_(Checked(options)),
+      accumulator_(model.num_shapes(), options.accumulation),
+      solver_(options.solver),
+      shape_(Eigen::VectorXd::Zero(model.num_shapes())),
+      frame_(model.num_shapes()),
+      scratch_(model.num_shapes()) {}
+
+void Modeler::SetShape(const Eigen::VectorXd& shape) {
+  BODIES_CHECK(shape.size() == model_.num_shapes(), "shape vector size");
+  if (!shape.allFinite()) ThrowInputError("Modeler::SetShape", "non-finite shape weight");
+  shape_ = shape;
+}
+
+void Modeler::Reset() { accumulator_.Reset(); }
+
+bool Modeler::GatherRows(std::span<const SurfaceCorrespondence> surface,
+                         std::span<const ContourCorrespondence> contour) {
+  vertices_.clear();
+  surface_points_.clear();
+  surface_normals_.clear();
+  contour_pixels_.clear();
+  contour_normals_.clear();
+  const int nv = model_.num_vertices();
+  for (const SurfaceCorrespondence& c : surface) {
+    BODIES_CHECK(c.vertex >= 0 && c.vertex < nv, "vertex index out of range");
+    if (!c.point_in_camera.allFinite() || !c.normal_in_camera.allFinite() ||
+        !FiniteNonNegative(c.weight)) {
+      return false;
+    }
+    if (c.weight == 0) continue;
+    vertices_.push_back(c.vertex);
+    surface_points_.push_back(c.point_in_camera);
+    surface_normals_.push_back(std::sqrt(options_.surface_weight * c.weight) * c.normal_in_camera);
+  }
+  for (const ContourCorrespondence& c : contour) {
+    BODIES_CHECK(c.vertex >= 0 && c.vertex < nv, "vertex index out of range");
+    if (!c.pixel.allFinite() || !c.normal.allFinite() || !FiniteNonNegative(c.weight)) {
+      return false;
+    }
+    if (c.weight == 0) continue;
+    vertices_.push_back(c.vertex);
+    contour_pixels_.push_back(c.pixel);
+    contour_normals_.push_back(std::sqrt(options_.contour_weight * c.weight) * c.normal);
+  }
+  num_surface_rows_ = static_cast<int>(surface_points_.size());
+  num_contour_rows_ = static_cast<int>(contour_pixels_.size());
+  if (vertices_.empty()) return false;
+  // Padding rows (vertex 0, no target) complete the last chunk; LinearizeChunk zeroes them.
+  const std::size_t padded = (vertices_.size() + kChunkRows - 1) / kChunkRows * kChunkRows;
+  vertices_.resize(padded, 0);
+  return true;
+}
+
+void Modeler::LinearizeChunk(const Skinner& skinner, std::size_t c) {
+  Chunk& chunk = chunks_[c];
+  const int ns = model_.num_shapes();
+  const std::size_t first = c * kChunkRows;
+  skinner.VertexJacobians(std::span<const int>(vertices_.data() + first, kChunkRows),
+                          chunk.positions, nullptr, &chunk.d_shape);
+  if (chunk.residuals.size() != static_cast<Eigen::Index>(kChunkRows)) {
+    chunk.residuals.resize(kChunkRows);
+  }
+  if (chunk.jacobian.rows() != static_cast<Eigen::Index>(kChunkRows) ||
+      chunk.jacobian.cols() != ns) {
+    chunk.jacobian.resize(kChunkRows, ns);
+  }
+  const std::size_t num_surface = static_cast<std::size_t>(num_surface_rows_);
+  const std::size_t num_rows = num_surface + static_cast<std::size_t>(num_contour_rows_);
+  for (std::size_t k = 0; k < kChunkRows; ++k) {
+    const std::size_t i = first + k;
+    const Eigen::Vector3d v = chunk.positions.segment<3>(3 * k);
+    const auto d_vertex = chunk.d_shape.middleRows<3>(3 * k);  // d v / d s, 3 x S
+    if (i < num_surface) {
+      // Eq. 2: sqrt(gamma1 w) n^T (v(s) - x), linear in s.
+      const Eigen::Vector3d& n = surface_normals_[i];
+      chunk.residuals[k] = n.dot(v - surface_points_[i]);
+      chunk.jacobian.row(k).noalias() = n.transpose() * d_vertex;
+    } else if (i < num_rows && v.z() >= options_.min_depth_m) {
+      // Eq. 3 in the image: sqrt(gamma2 w) m^T (pi(v(s)) - u), with the row m^T dpi/dv dv/ds,
+      // dpi/dv = [fx/z, 0, -fx x/z^2; 0, fy/z, -fy y/z^2] (as ContourTerm).
+      const std::size_t j = i - num_surface;
+      const Eigen::Vector2d& m = contour_normals_[j];
+      chunk.residuals[k] = m.dot(camera_.Project(v) - contour_pixels_[j]);
+      const double inv_z = 1.0 / v.z();
+      const double a = m.x() * camera_.fx * inv_z;
+      const double b = m.y() * camera_.fy * inv_z;
+      const Eigen::RowVector3d d_pixel(a, b, -(a * v.x() + b * v.y()) * inv_z);
+      chunk.jacobian.row(k).noalias() = d_pixel * d_vertex;
+    } else {
+      // Padding, or a contour vertex the camera cannot see.
+      chunk.residuals[k] = 0;
+      chunk.jacobian.row(k).setZero();
+    }
+  }
+  chunk.equations.Reset(ns);
+  const Eigen::Index used =
+      static_cast<Eigen::Index>(std::min(kChunkRows, num_rows > first ? num_rows - first : 0));
+  chunk.equations.AddResiduals(chunk.residuals.head(used), chunk.jacobian.topRows(used), 1.0);
+}
+
+bool Modeler::AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespondence> surface,
+                       std::span<const ContourCorrespondence> contour,
+                       const PinholeCamera& camera) {
+  BODIES_CHECK(skinner.model().num_vertices() == model_.num_vertices() &&
+                   skinner.model().num_shapes() == model_.num_shapes(),
+               "skinner of a different model");
+  camera.Check("Modeler camera");
+  if (!skinner.shape().allFinite() || !skinner.pose().allFinite()) return false;
+  if (!GatherRows(surface, contour)) return false;
+  camera_ = camera;
+
+  const std::size_t num_chunks = vertices_.size() / kChunkRows;
+  if (chunks_.size() < num_chunks) chunks_.resize(num_chunks);
+  ParallelFor(num_chunks, 1, [this, &skinner](std::size_t begin, std::size_t end) {
+    for (std::size_t c = begin; c < end; ++c) LinearizeChunk(skinner, c);
+  });
+  // Summed in chunk order, so the result does not depend on the thread schedule.
+  scratch_.Reset(model_.num_shapes());
+  for (std::size_t c = 0; c < num_chunks; ++c) scratch_.Add(chunks_[c].equations);
+
+  // Eq. 12-14 in absolute form (ShapeAccumulator); rejects a non-finite linearisation.
+  if (!accumulator_.AddLinearization(scratch_, skinner.shape())) return false;
+  std::swap(frame_, scratch_);
+  return true;
+}
+
+const Eigen::VectorXd& Modeler::Solve() {
+  if (accumulator_.num_frames() == 0) return shape_;
+  // Eq. 9 with Eq. 15 or 16; ShapeSolver leaves shape_ at the start when it fails.
+  summary_ = solver_.Solve(accumulator_.quadratic(), shape_);
+  return shape_;
+}
+
+}  // namespace bodies

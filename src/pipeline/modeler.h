@@ -1,0 +1,142 @@
+#pragma once
+// The shape Modeler (paper §2.7, Eq. 9-16): the blendshape weights s of the body over the tracked
+// frames, with each frame's pose held fixed.
+//
+// Per frame t (AddFrame), at the pose the tracker found and the shape s0 the skinner holds:
+//   E_modeling^t(s) = gamma1 sum_i w_i (n_i^T (v_i(s) - x_i))^2                       Eq. 2
+//                   + gamma2 sum_k w_k (m_k^T (pi(v_k(s)) - u_k))^2                    Eq. 3
+// (the surface and contour residuals of energy/surface_term.h and energy/contour_term.h, now
+// differentiated w.r.t. the SHAPE instead of the pose). With the pose fixed the bone rotations do
+// not depend on s and the bone heads are linear in s (joint_basis), so every posed vertex
+// v_i(s) = sum_j w_j (M_j (m_i + B_i s - t_j(s)) + p_j(s)) is affine in s: the surface residuals
+// are exactly linear, the contour residuals only through the projection pi. Their Jacobian
+// d v_i / d s is Skinner::VertexJacobians' shape block (it includes the joints moving with s).
+// The frame's J^T J, J^T r and r^T r (S x S, S, scalar) at s0 go into the ShapeAccumulator in
+// absolute form (Eq. 12-14; a per-frame weighted mean, gamma = 1 offline, < 1 online), and
+// Solve() minimises the accumulated quadratic plus gamma3 R(s) (Eq. 9, R = Eq. 15 or 16) with
+// ShapeSolver, warm-started from the current shape.
+//
+// Frames: the skinner poses vertices in the CAMERA frame (pipeline/tracker.h: camera_from_model
+// is the identity), so the surface points and normals and the contour pixels are compared with
+// its posed vertices directly.
+//
+// Cost: no allocation per AddFrame once the largest frame has been seen; the residual rows are
+// built in fixed-size chunks in parallel and summed in a fixed order (deterministic).
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/camera.h"
+#include "energy/contour_term.h"
+#include "energy/surface_term.h"
+#include "model/body_model.h"
+#include "model/skinning.h"
+#include "solve/normal_equations.h"
+#include "solve/shape_accumulator.h"
+#include "solve/shape_solver.h"
+
+namespace bodies {
+
+struct ModelerOptions {
+  // gamma1 of Eq. 9 on the point-to-plane residuals (metres): the reference weight, as
+  // SurfaceTermOptions::weight.
+  double surface_weight = 1.0;
+  // gamma2 of Eq. 9 per squared pixel of contour residual, as ContourTermOptions::weight: one
+  // pixel at 2.5 m is 2.5 / 570 m = 4.4 mm, and (2.5 / 570)^2 = 1.9e-5 makes it cost what 4.4 mm
+  // of point-to-plane error costs.
+  double contour_weight = 1.9e-5;
+  // Vertices nearer the camera than this (metres) are not projected: zero contour residual and
+  // row, as in ContourTerm.
+  double min_depth_m = 0.05;
+  // gamma of Eq. 12-14 (ShapeAccumulatorOptions: 0.9, online, by default; 1 = offline).
+  ShapeAccumulatorOptions accumulation;
+  // Regularization (Eq. 15 L2 / Eq. 16 L1), method and gamma3 of Eq. 9 (ShapeSolverOptions: L1,
+  // projected SOR with active set, gamma3 = 0 by default). gamma3 is relative to the per-frame
+  // mean energy of one frame's correspondences (a few thousand squared residuals).
+  ShapeSolverOptions solver;
+
+  // InputError (naming "ModelerOptions", or the nested options' names) for a value out of range.
+  void Check() const;
+};
+
+class Modeler {
+ public:
+  // The model must outlive the Modeler. Starts at the mean shape (all weights 0), no frames.
+  explicit Modeler(const BodyModel& model, const ModelerOptions& options = {});
+
+  // Linearises the frame's modelling energy at the skinner's shape and pose (the frame's tracked
+  // pose; the skinner must be of a model with this model's vertices and blendshapes) and
+  // accumulates it (Eq. 10-14). Correspondences with weight 0 add nothing; vertex indices must be
+  // valid (BODIES_CHECK). Returns false, and changes nothing, for a frame with a non-finite
+  // point, normal, pixel or weight, a negative weight, a non-finite skinner pose or shape, or no
+  // correspondence of positive weight: the caller reports the frame as not used for the shape.
+  // Throws InputError for an unusable camera.
+  bool AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespondence> surface,
+                std::span<const ContourCorrespondence> contour, const PinholeCamera& camera);
+
+  // Minimises the accumulated energy plus gamma3 R(s) (Eq. 15 / 16) from the current shape and
+  // returns the new shape. When the solve fails (see solve_summary()) the shape is left as it
+  // was; without any accumulated frame nothing is solved and the shape is returned unchanged.
+  const Eigen::VectorXd& Solve();
+
+  // Current shape weights (S): the last solve's result, or the start.
+  const Eigen::VectorXd& shape() const { return shape_; }
+  // Replaces the current shape (a start other than the mean; size S). Keeps the frames.
+  void SetShape(const Eigen::VectorXd& shape);
+  // Forgets every accumulated frame (a new pass or sequence); keeps the shape as the next warm
+  // start, and the buffers.
+  void Reset();
+
+  int num_frames() const { return accumulator_.num_frames(); }
+  // The accumulated (A, r, c) of Eq. 12-14, E(s) = s^T A s - 2 s^T r + c.
+  const ShapeQuadratic& quadratic() const { return accumulator_.quadratic(); }
+  // The last accepted frame's linearisation at its skinner's shape s0, in the NormalEquations
+  // convention (residuals r0 + J ds): JtJ = J^T J, Jtr = J^T r0, cost = r0^T r0, with J and r0
+  // the weighted residuals of all its correspondences (gamma1 and gamma2 included).
+  const NormalEquations& last_frame() const { return frame_; }
+  // Summary of the last Solve() that ran.
+  const ShapeSolverSummary& solve_summary() const { return summary_; }
+  const ModelerOptions& options() const { return options_; }
+
+ private:
+  // Buffers of one chunk of kChunkRows correspondence rows: posed vertices, their shape
+  // Jacobians, the weighted residual rows and their normal equations.
+  struct Chunk {
+    Eigen::VectorXd positions;
+    JacobianMatrix d_shape;
+    Eigen::VectorXd residuals;
+    RowMajorMatrixXd jacobian;
+    NormalEquations equations;
+  };
+  // Copies the usable correspondences into the row arrays below; false for a frame to reject.
+  bool GatherRows(std::span<const SurfaceCorrespondence> surface,
+                  std::span<const ContourCorrespondence> contour);
+  // Linearises rows [kChunkRows c, kChunkRows (c + 1)) into chunks_[c].
+  void LinearizeChunk(const Skinner& skinner, std::size_t c);
+
+  const BodyModel& model_;
+  ModelerOptions options_;
+  ShapeAccumulator accumulator_;
+  ShapeSolver solver_;
+  ShapeSolverSummary summary_;
+  Eigen::VectorXd shape_;
+  NormalEquations frame_;
+  NormalEquations scratch_;  // the frame being added, swapped into frame_ once accepted
+
+  // Rows of the current frame, structure of arrays: surface rows first, then contour rows, then
+  // padding up to a whole number of chunks (vertex 0 with a zero normal: a zero row). Normals are
+  // pre-scaled by sqrt(gamma w).
+  std::vector<int> vertices_;
+  int num_surface_rows_ = 0;
+  int num_contour_rows_ = 0;
+  std::vector<Eigen::Vector3d> surface_points_;
+  std::vector<Eigen::Vector3d> surface_normals_;
+  std::vector<Eigen::Vector2d> contour_pixels_;
+  std::vector<Eigen::Vector2d> contour_normals_;
+  PinholeCamera camera_;
+  std::vector<Chunk> chunks_;
+};
+
+}  // namespace bodies
