@@ -15,3 +15,14 @@ bodies_benchmark(vision_bench SOURCES vision_bench.cc ../src/vision/test_scenes.
 bodies_benchmark(render_bench SOURCES render_bench.cc DEPS bodies::sim OpenCV::imgcodecs)
 bodies_benchmark(track_bench SOURCES track_bench.cc DEPS bodies::pipeline)
 bodies_benchmark(modeler_bench SOURCES modeler_bench.cc DEPS bodies::pipeline)
+# Not a Google Benchmark: tracks the real depth frames of ../shared/realdepth and writes overlays.
+add_executable(realdepth_eval realdepth_eval.cc)
+target_link_libraries(realdepth_eval PRIVATE bodies::pipeline)
+target_compile_definitions(realdepth_eval PRIVATE BODIES_DEFAULT_SHARED_DIR="${BODIES_SHARED_DIR}")
+bodies_set_warnings(realdepth_eval)
+
+# Not a Google Benchmark: the paper's Table 2 (tracking time per stage) and Fig. 13 ablation.
+add_executable(track_table2 track_table2.cc)
+target_link_libraries(track_table2 PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(track_table2 PRIVATE BODIES_DEFAULT_SHARED_DIR="${BODIES_SHARED_DIR}")
+bodies_set_warnings(track_table2)

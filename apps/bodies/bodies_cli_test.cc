@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 
 #include "testing/shared_data.h"
@@ -158,12 +159,18 @@ TEST(BodiesCli, SimulateWritesASequenceAndRejectsBadOptions) {
 
 TEST(BodiesCli, DemoRunsWithNothingDownloaded) {
   const auto dir = TempDir("demo");
-  const CliRun run = RunBodies("demo --frames 3 --out " + (dir / "demo").string());
+  const CliRun run = RunBodies("demo --frames 6 --out " + (dir / "demo").string());
   ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.out.find("error (cm)"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("waist"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("Tracked 3 frames"), std::string::npos) << run.out;
-  EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "sequence" / "gt" / "gt.json"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "demo" / "subject.glb"));
+  EXPECT_NE(run.out.find("Tracking: 3D error"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("frames/s end to end"), std::string::npos) << run.out;
+  for (const char* file : {"sequence/gt/gt.json", "subject.glb", "result/result.json",
+                           "result/body.glb", "result/texture.png", "eval.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "demo" / file)) << file;
+  std::ifstream in(dir / "demo" / "eval.json");
+  const auto eval = nlohmann::json::parse(in);
+  EXPECT_EQ(eval["sequences"][0]["measurements_cm"].size(), 6u);
 }
 
 TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
@@ -180,13 +187,95 @@ TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
   EXPECT_EQ(result["frames"][0]["joints_camera"].size(), 15u);
   EXPECT_GT(result["frames"][0]["overlap"].get<double>(), 0.45);
   EXPECT_GT(result["fps"].get<double>(), 0.0);
-  const CliRun shape_fit = RunBodies("fit " + seq + " --out " + (dir / "r2").string());
-  EXPECT_EQ(shape_fit.status, 2) << shape_fit.err;
+  EXPECT_FALSE(result["frames"][0]["used_for_shape"].get<bool>());
   const CliRun missing =
       RunBodies("fit /nonexistent/seq --out " + (dir / "r3").string() + " --track-only");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("/nonexistent/seq"), std::string::npos) << missing.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "r3" / "result.json"));
+}
+
+TEST(BodiesCli, FitWritesEveryOutputOfAScan) {
+  const auto dir = TempDir("fit_all");
+  const std::string seq = (dir / "seq").string();
+  ASSERT_EQ(RunBodies("simulate --out " + seq + " --frames 8 --seed 4").status, 0);
+  const auto out = dir / "result";
+  const CliRun run = RunBodies("fit " + seq + " --out " + out.string() + " --overlays 2");
+  ASSERT_EQ(run.status, 0) << run.err;
+  for (const char* file : {"result.json", "body_rest.obj", "body.glb", "motion.bvh", "tags.svg",
+                           "texture.png", "body_textured.obj", "body_textured.mtl",
+                           "overlays/frame_000000.png", "overlays/frame_000004.png"})
+    EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
+  std::ifstream in(out / "result.json");
+  const auto result = nlohmann::json::parse(in);
+  for (const char* key : {"height", "chest", "waist", "hips", "thigh", "upper_arm"})
+    EXPECT_GT(result["measurements_cm"][key].get<double>(), 10.0) << key;
+  EXPECT_EQ(result["shape"].size(), 20u);
+  EXPECT_GT(result["frames_used_for_shape"].get<int>(), 0);
+  EXPECT_GT(result["timings_ms"]["modeling"].get<double>(), 0.0);
+  EXPECT_EQ(result["reg"], "l1");
+  // The motion of the glb: one keyframe per tracked frame (8), in the BVH too.
+  std::ifstream bvh(out / "motion.bvh");
+  const std::string text((std::istreambuf_iterator<char>(bvh)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Frames: 8"), std::string::npos);
+  // A second fit replaces the first result in place; a folder that is not a result is kept.
+  EXPECT_EQ(RunBodies("fit " + seq + " --out " + out.string() + " --frames 3 --track-only").status,
+            0);
+  std::filesystem::create_directories(dir / "mine");
+  std::ofstream(dir / "mine" / "notes.txt") << "keep";
+  const CliRun refused = RunBodies("fit " + seq + " --out " + (dir / "mine").string());
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_TRUE(std::filesystem::exists(dir / "mine" / "notes.txt"));
+}
+
+TEST(BodiesCli, FitRejectsBadInputWithOneLineAndWritesNothing) {
+  const auto dir = TempDir("fit_bad");
+  const std::string seq = (dir / "seq").string();
+  ASSERT_EQ(RunBodies("simulate --out " + seq + " --frames 3 --no-rgb --seed 4").status, 0);
+  const auto expect_bad = [&](const std::string& args, const std::string& names,
+                              const std::string& out) {
+    const CliRun run = RunBodies(args);
+    EXPECT_EQ(run.status, 2) << args << "\n" << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << args << "\n" << run.err;
+    EXPECT_NE(run.err.find(names), std::string::npos) << args << "\n" << run.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  };
+  // Malformed landmarks file.
+  const std::string broken = (dir / "broken").string();
+  std::filesystem::copy(seq, broken, std::filesystem::copy_options::recursive);
+  std::ofstream(dir / "broken" / "landmarks.json") << "{\"format\": \"bodies-landmarks/1\", \"jo";
+  expect_bad("fit " + broken + " --out " + (dir / "r1").string(), "landmarks.json",
+             (dir / "r1").string());
+  // Unwritable output folder (its parent does not exist).
+  expect_bad("fit " + seq + " --out /nonexistent/parent/out", "/nonexistent/parent/out",
+             "/nonexistent/parent/out");
+  // Unknown config key.
+  std::ofstream(dir / "config.json") << "{\"weights\": {\"surfce\": 1}}";
+  expect_bad("fit " + seq + " --out " + (dir / "r2").string() + " --config " +
+                 (dir / "config.json").string(),
+             "surfce", (dir / "r2").string());
+  // Frames where nobody is in view, and frames without any depth: every frame of the first
+  // gets the depth of the third pixel row (no person), of the second all zeros.
+  for (const char* kind : {"nobody", "empty"}) {
+    const std::string copy = (dir / kind).string();
+    std::filesystem::copy(seq, copy, std::filesystem::copy_options::recursive);
+    std::filesystem::remove(dir / kind / "landmarks.json");
+    for (int f = 0; f < 3; ++f) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", f);
+      const auto path = dir / kind / "depth" / name;
+      cv::Mat depth = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(depth.empty());
+      if (std::string(kind) == "empty") {
+        depth.setTo(0);
+      } else {
+        for (int y = 0; y < depth.rows; ++y) depth.row(2).copyTo(depth.row(y));
+      }
+      cv::imwrite(path.string(), depth);
+    }
+    const std::string out = (dir / (std::string(kind) + "_out")).string();
+    expect_bad("fit " + copy + " --out " + out, copy, out);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

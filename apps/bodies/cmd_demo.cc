@@ -1,7 +1,7 @@
 // bodies demo: the README's main job. Simulates a random subject of the embedded default model
-// turning in front of a simulated Kinect v1, tracks its pose with the true shape held fixed, and
-// reports the tracking error against the ground truth. It needs nothing downloaded. (The shape
-// fit and its evaluation join it when the modelling stage lands.)
+// turning in front of a simulated Kinect v1, fits its pose and shape (bodies fit), evaluates the
+// fit against the ground truth (bodies eval) and prints the measurement table and the speed. It
+// needs nothing downloaded.
 
 #include <algorithm>
 #include <chrono>
@@ -13,9 +13,11 @@
 
 #include "apps/bodies/commands.h"
 #include "apps/bodies/progress_bar.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "model/gltf_export.h"
 #include "model/model_spec.h"
+#include "pipeline/evaluation.h"
 #include "pipeline/session.h"
 #include "sim/simulator.h"
 
@@ -81,38 +83,34 @@ void AddDemoCommand(CLI::App& app) {
     }
     std::printf("\nSimulated %d frames in %.1f s (%.1f frames/s).\n", args->frames, seconds,
                 args->frames / std::max(seconds, 1e-9));
-    // Tracking with the true shape (bodies fit --track-only --shape-from gt), scored against gt.
-    SequenceReader reader(sequence);
-    ProgressBar track_bar("track", reader.num_frames());
-    std::vector<double> errors_m;
-    const auto track_start = std::chrono::steady_clock::now();
-    TrackSequence(model, shape, reader, TrackingSessionOptions{}, [&](const TrackedFrame& frame) {
-      const nlohmann::json& truth = gt["frames"][frame.index]["joints_camera"];
-      for (std::size_t j = 0; j < frame.joints_camera.size(); ++j) {
-        const nlohmann::json& p = truth[model.landmarks[j].name];
-        const Eigen::Vector3d t(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
-        errors_m.push_back((frame.joints_camera[j] - t).norm());
-      }
-      track_bar.Update(frame.index + 1);
-    });
-    track_bar.Finish();
-    const double track_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - track_start).count();
-    double mean = 0;
-    for (const double e : errors_m) mean += e;
-    mean /= static_cast<double>(std::max<std::size_t>(errors_m.size(), 1));
-    std::sort(errors_m.begin(), errors_m.end());
-    const double p95 = errors_m.empty() ? 0.0 : errors_m[(errors_m.size() * 95) / 100];
+    // The fit (bodies fit SEQ --out DIR), then its evaluation (bodies eval DIR SEQ).
+    FitRequest fit;
+    fit.sequence = sequence;
+    fit.out = (fs::path(args->out) / "result").string();
+    fit.model_spec = "default";
+    std::printf("\nFitting pose and shape (online, L1) ...\n");
+    const FitReport report = RunFit(fit);
+    const Evaluation evaluation =
+        Evaluate({EvaluateSequenceFolders(fit.out, sequence)}, EvaluationOptions{});
+    WriteFileAtomically((fs::path(args->out) / "eval.json").string(),
+                        EvaluationToJson(evaluation).dump(1) + "\n");
+    const SequenceEvaluation& scored = evaluation.sequences.front();
+    std::printf("\n  %-10s %10s %10s %10s\n", "measure", "truth", "fitted", "error (cm)");
+    for (const MeasurementError& m : scored.measurements) {
+      std::printf("  %-10s %10.1f %10.1f %+10.2f\n", m.name.c_str(), m.true_cm, m.fitted_cm,
+                  m.error_cm);
+    }
     std::printf(
-        "Tracked %d frames with the true shape in %.1f s (%.1f frames/s): 3D error of the 15 "
-        "tracker joints mean %.1f cm, 95th percentile %.1f cm.\n",
-        reader.num_frames(), track_seconds, reader.num_frames() / std::max(track_seconds, 1e-9),
-        100 * mean, 100 * p95);
-    std::printf("Outputs in %s: sequence/ (bodies-seq/1 with gt/), subject.glb\n",
-                args->out.c_str());
+        "\nTracking: 3D error of the 15 tracker joints mean %.1f cm, 95th percentile %.1f cm.\n",
+        scored.joints.mean_cm, scored.joints.p95_cm);
     std::printf(
-        "The shape fit (bodies fit without --track-only) and bodies eval are not built yet; "
-        "they will join this demo.\n");
+        "Speed: %.1f frames/s end to end (tracking %.0f ms, modelling %.1f ms per frame); %d of "
+        "%d frames used for the shape.\n",
+        report.fps, report.tracking_ms, report.modeling_ms, report.frames_used, report.frames);
+    std::printf(
+        "Outputs in %s: sequence/ (bodies-seq/1 with gt/), subject.glb (the truth), result/ "
+        "(result.json, body_rest.obj, body.glb, motion.bvh, tags.svg, texture.png), eval.json\n",
+        args->out.c_str());
   });
 }
 

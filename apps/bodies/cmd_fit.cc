@@ -1,15 +1,19 @@
-// bodies fit SEQ_DIR --out DIR --track-only [--shape-from gt|mean] [--no-landmarks]
-//                    [--model SPEC] [--basis NAME] [--threads N]
+// bodies fit SEQ_DIR --out DIR [--model SPEC] [--basis NAME] [--reg l1|l2] [--mode online|offline]
+//                    [--no-landmarks] [--threads N] [--config FILE] [--prior FILE]
+//                    [--track-only [--shape-from gt|mean]] [--overlays N] [--frames N]
+//                    [--print-config]
 //
-// Only the tracking half (--track-only: the shape held fixed) exists so far; the shape fit
-// (Modeler) is not written yet.
+// Tracks the sequence and fits the semantic shape (pipeline/fit_session.h), then writes DESIGN.md's
+// outputs into DIR: result.json, body_rest.obj, body.glb (skinned, morph targets, the tracked
+// motion), motion.bvh, tags.svg, texture.png + body_textured.obj/.mtl (with RGB), overlays/*.png
+// (--overlays). Everything is written into a sibling staging folder renamed to DIR at the end, so
+// a failure leaves no half-written result.
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "apps/bodies/commands.h"
@@ -17,90 +21,185 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "energy/pose_prior.h"
+#include "io/tag_cloud.h"
+#include "measure/measurements.h"
+#include "model/bvh_export.h"
+#include "model/gltf_export.h"
+#include "model/mesh_export.h"
 #include "model/model_spec.h"
-#include "pipeline/fit_settings.h"
-#include "pipeline/session.h"
+#include "pipeline/fit_session.h"
+#include "pipeline/texture_baker.h"
+#include "sim/simulator.h"
+#include "vision/contour_overlay.h"
 
 namespace bodies::app {
 namespace {
 
+namespace fs = std::filesystem;
+
 nlohmann::json Vec3Json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// A y-up world for the exported motion (glTF and BVH are y-up): y along the floor normal, z
+// towards the camera, origin on the floor below the first frame's torso.
+Eigen::Isometry3d WorldFromCamera(const BodyModel& model, const FitResult& fit) {
+  const Eigen::Vector3d up = fit.floor_normal_in_camera.normalized();
+  Eigen::Vector3d toward_camera = -Eigen::Vector3d::UnitZ();
+  toward_camera = (toward_camera - toward_camera.dot(up) * up).normalized();
+  Eigen::Matrix3d world_from_camera;
+  world_from_camera.row(0) = up.cross(toward_camera).transpose();
+  world_from_camera.row(1) = up.transpose();
+  world_from_camera.row(2) = toward_camera.transpose();
+  const int torso = std::max(model.FindLandmark("torso"), 0);
+  const Eigen::Vector3d centre = fit.frames.front().joints_camera[static_cast<std::size_t>(torso)];
+  const double height = fit.floor_found ? up.dot(centre) + fit.floor_offset : 1.0;
+  Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();
+  transform.linear() = world_from_camera;
+  transform.translation() = -(world_from_camera * (centre - height * up));
+  return transform;
+}
+
+// The folder DIR may be replaced only when it does not exist or holds a previous result.
+void CheckReplaceable(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec)) ThrowInputError(out.string(), "exists and is not a folder");
+  if (!fs::is_empty(out, ec) && !fs::exists(out / "result.json", ec))
+    ThrowInputError(out.string(), "exists and does not hold a bodies result; not replacing it");
+}
 
 }  // namespace
 
 void AddFitCommand(CLI::App& app) {
-  struct Args {
-    std::string sequence;
-    std::string out;
-    ModelOptions model;
-    bool track_only = false;
-    std::string shape_from = "gt";
-    bool no_landmarks = false;
-    int threads = 0;
-    int frames = 0;
-    std::string config;
-    bool print_config = false;
-  };
-  auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("fit", "Track a depth sequence (and fit the body shape)");
+  auto request = std::make_shared<FitRequest>();
+  auto print_config = std::make_shared<bool>(false);
+  auto no_landmarks = std::make_shared<bool>(false);
+  auto model = std::make_shared<ModelOptions>();
+  CLI::App* cmd = app.add_subcommand("fit", "Track a depth sequence and fit the body shape");
   // Not ->required(): --print-config needs neither.
-  cmd->add_option("sequence", args->sequence, "Sequence folder (bodies-seq/1)");
-  cmd->add_option("--out", args->out, "Output folder");
-  AddModelOptions(*cmd, args->model, /*with_shape=*/false);
-  cmd->add_flag("--track-only", args->track_only, "Track the pose only, with the shape fixed");
-  cmd->add_option("--shape-from", args->shape_from,
+  cmd->add_option("sequence", request->sequence, "Sequence folder (bodies-seq/1)");
+  cmd->add_option("--out", request->out, "Output folder");
+  AddModelOptions(*cmd, *model, /*with_shape=*/false);
+  cmd->add_option("--reg", request->reg, "Shape regularisation: l1 (sparse, Eq. 16) or l2 (Eq. 15)")
+      ->capture_default_str();
+  cmd->add_option("--mode", request->mode,
+                  "online (shape updated every frame) or offline (solve, re-track, repeat)")
+      ->capture_default_str();
+  cmd->add_flag("--track-only", request->track_only, "Track the pose only, with the shape fixed");
+  cmd->add_option("--shape-from", request->shape_from,
                   "Fixed shape for --track-only: gt (SEQ/gt/gt.json) or mean")
       ->capture_default_str();
-  cmd->add_flag("--no-landmarks", args->no_landmarks, "Ignore the sequence's landmarks");
-  cmd->add_option("--config", args->config,
+  cmd->add_flag("--no-landmarks", *no_landmarks, "Ignore the sequence's landmarks");
+  cmd->add_option("--config", request->config,
                   "JSON file of energy weights and solver settings (see --print-config)");
-  cmd->add_flag("--print-config", args->print_config,
+  cmd->add_option("--prior", request->prior,
+                  "Pose prior from `bodies train-prior` (default: the neutral prior, Eq. 7)");
+  cmd->add_flag("--print-config", *print_config,
                 "Print every setting with its default value as a config file, and exit");
-  cmd->add_option("--frames", args->frames, "Use only the first N frames (0 = all)")
+  cmd->add_option("--overlays", request->overlays,
+                  "Write contour overlays (paper Fig. 10) of N evenly spaced frames")
       ->capture_default_str();
-  cmd->add_option("--threads", args->threads, "Worker threads (0 = all)")->capture_default_str();
-  cmd->callback([args, cmd] {
-    FitSettings settings;
-    if (args->print_config) {
-      std::printf("%s\n", FitConfigJson(settings).dump(2).c_str());
+  cmd->add_option("--frames", request->frames, "Use only the first N frames (0 = all)")
+      ->capture_default_str();
+  auto threads = std::make_shared<int>(0);
+  cmd->add_option("--threads", *threads, "Worker threads (0 = all)")->capture_default_str();
+  cmd->callback([=] {
+    if (*print_config) {
+      std::printf("%s\n", FitConfigJson(FitSettings{}).dump(2).c_str());
       return;
     }
-    if (args->sequence.empty()) ThrowInputError("fit", "the sequence folder is required");
-    if (args->out.empty()) ThrowInputError("fit", "--out DIR is required");
-    if (!args->config.empty()) LoadFitConfig(args->config, &settings);
-    if (!args->track_only) {
-      ThrowInputError("fit", "only --track-only is implemented so far (the shape fit is not)");
-    }
-    if (args->shape_from != "gt" && args->shape_from != "mean") {
-      ThrowInputError("--shape-from " + args->shape_from, "expected 'gt' or 'mean'");
-    }
-    if (args->threads < 0) ThrowInputError("--threads", "must be >= 0");
-    const ThreadLimit thread_limit(args->threads);
+    if (*threads < 0) ThrowInputError("--threads", "must be >= 0");
+    const ThreadLimit thread_limit(*threads);
+    FitRequest r = *request;
+    r.use_landmarks = !*no_landmarks;
+    if (cmd->count("--model") > 0) r.model_spec = model->spec;
+    r.basis = model->basis;
+    r.threads = *threads;
+    RunFit(r);
+  });
+}
 
-    SequenceReader reader(args->sequence);
-    // The sequence's own model (gt.json "model") unless --model says otherwise.
-    std::string spec = args->model.spec;
-    if (cmd->count("--model") == 0) {
-      const std::string recorded = ModelSpecFromGroundTruth(args->sequence);
-      if (!recorded.empty()) spec = recorded;
-    }
-    const BodyModel model = LoadModel(spec, args->model.basis);
-    const Eigen::VectorXd shape = args->shape_from == "gt"
-                                      ? ShapeFromGroundTruth(model, args->sequence)
-                                      : Eigen::VectorXd::Zero(model.num_shapes());
+FitReport RunFit(const FitRequest& request) {
+  FitSettings settings;
+  if (request.sequence.empty()) ThrowInputError("fit", "the sequence folder is required");
+  if (request.out.empty()) ThrowInputError("fit", "--out DIR is required");
+  if (!request.config.empty()) LoadFitConfig(request.config, &settings);
+  if (request.reg != "l1" && request.reg != "l2")
+    ThrowInputError("--reg " + request.reg, "expected 'l1' or 'l2'");
+  if (request.mode != "online" && request.mode != "offline")
+    ThrowInputError("--mode " + request.mode, "expected 'online' or 'offline'");
+  if (request.shape_from != "gt" && request.shape_from != "mean")
+    ThrowInputError("--shape-from " + request.shape_from, "expected 'gt' or 'mean'");
+  if (request.frames < 0) ThrowInputError("--frames", "must be >= 0");
+  if (request.overlays < 0) ThrowInputError("--overlays", "must be >= 0");
+  settings.modeler.solver.regularization =
+      request.reg == "l1" ? ShapeRegularization::kL1 : ShapeRegularization::kL2;
+  if (request.reg == "l2") settings.modeler.solver.method = ShapeSolverMethod::kProjectedSor;
+  settings.fit.mode = request.mode == "online" ? FitMode::kOnline : FitMode::kOffline;
+  const fs::path out(request.out);
+  CheckReplaceable(out);
 
-    TrackingSessionOptions options;
-    options.tracker = settings.tracker;
-    options.use_landmarks = !args->no_landmarks;
-    if (args->frames < 0) ThrowInputError("--frames", "must be >= 0");
-    options.max_frames = args->frames;
-    const int count =
-        args->frames > 0 ? std::min(args->frames, reader.num_frames()) : reader.num_frames();
+  SequenceReader reader(request.sequence);
+  // The sequence's own model (gt.json "model") unless the request names one.
+  std::string spec = request.model_spec;
+  if (spec.empty()) {
+    spec = ModelSpecFromGroundTruth(request.sequence);
+    if (spec.empty()) spec = "default";
+  }
+  const BodyModel model = LoadModel(spec, request.basis);
+  std::unique_ptr<PosePrior> prior;
+  if (!request.prior.empty()) prior = std::make_unique<PosePrior>(PosePrior::Load(request.prior));
+
+  FitSessionOptions options;
+  options.settings = settings;
+  options.use_landmarks = request.use_landmarks;
+  options.max_frames = request.frames;
+  if (request.track_only) {
+    options.fixed_shape = request.shape_from == "gt" ? ShapeFromGroundTruth(model, request.sequence)
+                                                     : Eigen::VectorXd::Zero(model.num_shapes());
+  }
+  const int count =
+      request.frames > 0 ? std::min(request.frames, reader.num_frames()) : reader.num_frames();
+  const int passes = settings.fit.mode == FitMode::kOffline && !request.track_only
+                         ? settings.fit.offline_passes
+                         : 1;
+  ProgressBar bar("fit", count * passes);
+  std::vector<int> overlay_frames;
+  for (int k = 0; k < request.overlays; ++k)
+    overlay_frames.push_back(static_cast<int>((static_cast<long>(k) * count) / request.overlays));
+
+  // Staging folder beside DIR, published by rename at the end.
+  std::error_code ec;
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) ThrowInputError(request.out, "parent folder does not exist");
+  const fs::path staging =
+      parent / ("." + out.filename().string() + ".partial" + std::to_string(::getpid()));
+  fs::remove_all(staging, ec);
+  fs::create_directories(staging, ec);
+  if (ec) ThrowInputError(request.out, "cannot create the output folder: " + ec.message());
+  try {
+    if (!overlay_frames.empty()) fs::create_directories(staging / "overlays");
+    // Offline, a later pass's overlay of a frame replaces the earlier pass's.
+    options.on_frame = [&](int pass, int frame, const Tracker& tracker) {
+      if (request.progress) bar.Update(pass * count + frame + 1);
+      if (std::find(overlay_frames.begin(), overlay_frames.end(), frame) == overlay_frames.end())
+        return;
+      char name[32];
+      std::snprintf(name, sizeof(name), "frame_%06d.png", frame);
+      WriteOverlayPng((staging / "overlays" / name).string(),
+                      RenderContourOverlay(tracker.points().depth_m(), tracker.depth_contour(),
+                                           tracker.silhouette()));
+    };
+    const FitResult fit = FitSequence(model, reader, options, prior.get());
+    if (request.progress) bar.Finish();
+    // --- result.json ---
+    BodyMeasurer measurer(model);
+    const Measurements measurements = measurer.Measure(fit.shape);
+    nlohmann::json shape_json = nlohmann::json::object();
+    for (int k = 0; k < model.num_shapes(); ++k)
+      shape_json[model.blendshape_names[k]] = fit.shape[k];
     nlohmann::json frames = nlohmann::json::array();
-    std::map<std::string, double> stage_ms;
-    ProgressBar bar("fit", count);
-    const auto start = std::chrono::steady_clock::now();
-    TrackSequence(model, shape, reader, options, [&](const TrackedFrame& frame) {
+    for (const FitFrame& frame : fit.frames) {
       nlohmann::json joints = nlohmann::json::object();
       for (std::size_t j = 0; j < model.landmarks.size(); ++j)
         joints[model.landmarks[j].name] = Vec3Json(frame.joints_camera[j]);
@@ -112,62 +211,105 @@ void AddFitCommand(CLI::App& app) {
            {"energy", s.energy},
            {"overlap", s.overlap},
            {"discrepancy_m", s.discrepancy_m},
+           {"used_for_shape", frame.used_for_shape},
+           {"reason",
+            frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},
            {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},
                                                               {"recovered", s.recovered}}
                                              : nlohmann::json(nullptr)},
-           {"used_for_shape", false},
-           {"reason", s.reliable ? nlohmann::json(nullptr) : nlohmann::json("overlap below 45 %")},
            {"iterations", s.iterations},
            {"termination", ToString(s.termination)}});
-      stage_ms["preprocess"] += s.preprocess_ms;
-      stage_ms["ik"] += s.ik_ms;
-      stage_ms["correspondences"] += s.correspondences_ms;
-      stage_ms["solve"] += s.solve_ms;
-      stage_ms["total"] += s.total_ms;
-      bar.Update(frame.index + 1);
-    });
-    bar.Finish();
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    nlohmann::json timings = nlohmann::json::object();
-    for (const auto& [stage, ms] : stage_ms) timings[stage] = ms / count;
-
-    nlohmann::json shape_json = nlohmann::json::object();
-    for (int k = 0; k < model.num_shapes(); ++k) shape_json[model.blendshape_names[k]] = shape[k];
-    const TrackerOptions& t = options.tracker;
+    }
+    nlohmann::json start_shape = nlohmann::json::object();
+    for (int k = 0; k < model.num_shapes(); ++k)
+      if (fit.start_shape[k] != 0) start_shape[model.blendshape_names[k]] = fit.start_shape[k];
     const nlohmann::json result = {
         {"format", "bodies-result/1"},
         {"model", spec},
         {"basis", model.basis_name},
+        {"reg", request.reg},
+        {"mode", request.track_only ? "track-only" : request.mode},
         {"shape", shape_json},
+        {"start_shape", start_shape},
+        {"measurements_cm", MeasurementsToJson(measurements)},
         {"frames", frames},
-        {"timings_ms", timings},
-        {"fps", count / seconds},
+        {"frames_used_for_shape", fit.frames_used},
+        {"passes", fit.passes},
+        {"pass_changes", fit.pass_changes},
+        {"timings_ms",
+         {{"preprocess", fit.preprocess_ms},
+          {"ik", fit.ik_ms},
+          {"correspondences", fit.correspondences_ms},
+          {"solve", fit.solve_ms},
+          {"tracking", fit.track_ms},
+          {"modeling", fit.modeling_ms},
+          {"total", 1000.0 * fit.seconds / fit.frames_processed}}},
+        {"fps", fit.frames_processed / fit.seconds},
         {"options",
-         {{"track_only", true},
-          {"shape_from", args->shape_from},
+         {{"track_only", request.track_only},
+          {"shape_from", request.track_only ? nlohmann::json(request.shape_from) : nullptr},
           {"landmarks", options.use_landmarks && reader.info().has_landmarks()},
-          {"threads", args->threads},
-          {"outer_iterations", t.outer_iterations},
-          {"ik_iterations", t.ik_iterations},
-          {"inner_iterations", t.inner_iterations},
-          {"surface", t.use_surface},
-          {"contour", t.use_contour},
-          {"surface_weight", t.problem.surface.weight},
-          {"contour_weight", t.problem.contour.weight},
-          {"smoothness_weight", t.problem.smoothness.weight},
-          {"neutral_prior_weight", t.problem.prior.neutral_weight},
-          {"feature_schedule",
-           {{"initial_weight", t.feature_schedule.initial_weight},
-            {"decay", t.feature_schedule.decay},
-            {"zero_from", t.feature_schedule.zero_from}}}}}};
-    std::error_code ec;
-    std::filesystem::create_directories(args->out, ec);
-    if (ec) ThrowInputError(args->out, "cannot create folder: " + ec.message());
-    const std::string path = (std::filesystem::path(args->out) / "result.json").string();
-    WriteFileAtomically(path, result.dump(1) + "\n");
-    std::printf("wrote %s (%d frames, %.1f fps)\n", path.c_str(), count, count / seconds);
-  });
+          {"prior",
+           request.prior.empty() ? nlohmann::json("neutral") : nlohmann::json(request.prior)},
+          {"threads", request.threads},
+          {"frames", count},
+          {"settings", FitConfigJson(settings)}}}};
+    WriteFileAtomically((staging / "result.json").string(), result.dump(1) + "\n");
+
+    // --- meshes, motion, tags, texture ---
+    Skinner skinner(model);
+    skinner.SetShape(fit.shape);
+    WriteObj((staging / "body_rest.obj").string(), model, skinner.rest_vertices());
+    const Eigen::Isometry3d world_from_camera = WorldFromCamera(model, fit);
+    const Eigen::Vector3d root_head = skinner.rest_joints().head<3>();
+    GltfOptions gltf;
+    gltf.fps = reader.info().fps;
+    for (const FitFrame& frame : fit.frames)
+      gltf.poses.push_back(PoseInCamera(frame.pose, world_from_camera, root_head));
+    WriteGlb((staging / "body.glb").string(), model, fit.shape, gltf);
+    WriteBvh((staging / "motion.bvh").string(), model, fit.shape, gltf.poses, gltf.fps);
+    std::vector<std::pair<std::string, double>> tags;
+    for (int k = 0; k < model.num_shapes(); ++k)
+      tags.emplace_back(model.blendshape_names[k], fit.shape[k]);
+    WriteTagCloudSvg((staging / "tags.svg").string(), tags);
+    bool textured = false;
+    if (reader.info().has_rgb() && !model.corner_uvs.empty()) {
+      TextureBaker baker(model, settings.texture);
+      Image<Rgb8> rgb;
+      for (std::size_t f = 0; f < fit.frames.size();
+           f += static_cast<std::size_t>(settings.fit.texture_stride)) {
+        reader.ReadRgb(fit.frames[f].index, rgb);
+        skinner.SetPose(fit.frames[f].pose);
+        baker.AddFrame(skinner, rgb, reader.info().camera);
+      }
+      WriteTexturedObj((staging / "body_textured.obj").string(), model, skinner.rest_vertices(),
+                       baker.Finish(), "texture.png");
+      textured = true;
+    }
+
+    // --- publish ---
+    const fs::path old =
+        parent / ("." + out.filename().string() + ".old" + std::to_string(::getpid()));
+    if (fs::exists(out, ec)) fs::rename(out, old);
+    fs::rename(staging, out);
+    fs::remove_all(old, ec);
+    FitReport report;
+    report.frames = count;
+    report.frames_used = fit.frames_used;
+    report.fps = fit.frames_processed / fit.seconds;
+    report.tracking_ms = fit.track_ms;
+    report.modeling_ms = fit.modeling_ms;
+    std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s\n", request.out.c_str(),
+                count, fit.frames_used, fit.frames_processed / fit.seconds,
+                textured ? ", textured" : "");
+    std::printf("  height %.1f  chest %.1f  waist %.1f  hips %.1f  thigh %.1f  upper arm %.1f cm\n",
+                measurements.height_cm, measurements.chest_cm, measurements.waist_cm,
+                measurements.hips_cm, measurements.thigh_cm, measurements.upper_arm_cm);
+    return report;
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
 }
 
 }  // namespace bodies::app

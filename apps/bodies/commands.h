@@ -25,4 +25,31 @@ struct ModelOptions {
 };
 void AddModelOptions(CLI::App& command, ModelOptions& options, bool with_shape);
 
+// Everything `bodies fit` does, for the fit and demo commands (cmd_fit.cc).
+struct FitRequest {
+  std::string sequence;
+  std::string out;
+  std::string model_spec;  // empty: the sequence's gt.json "model", else "default"
+  std::string basis;
+  std::string reg = "l1";
+  std::string mode = "online";
+  bool track_only = false;
+  std::string shape_from = "gt";
+  bool use_landmarks = true;
+  int frames = 0;
+  int overlays = 0;
+  std::string config;
+  std::string prior;
+  int threads = 0;  // recorded in result.json (the caller sets the ThreadLimit)
+  bool progress = true;
+};
+struct FitReport {
+  int frames = 0;
+  int frames_used = 0;
+  double fps = 0;
+  double tracking_ms = 0;  // per frame
+  double modeling_ms = 0;  // per frame
+};
+FitReport RunFit(const FitRequest& request);
+
 }  // namespace bodies::app

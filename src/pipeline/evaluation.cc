@@ -270,25 +270,25 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
 
   const std::string result_model = MemberString(result, "model", result_file);
   const std::string gt_model = MemberString(gt, "model", gt_file);
-  if (result_model != gt_model) {
-    ThrowInputError(result_file, "model \"" + result_model + "\" does not match " + gt_file +
-                                     " model \"" + gt_model + "\"");
-  }
+  // A fit with another model than the one that rendered the sequence (the cross-model
+  // evaluation) is compared all the same: joints and measurements are model-independent.
+  out.cross_model = result_model != gt_model;
   out.subject = gt_model + " " + Member(gt, "subject", gt_file, "").dump();
 
   const nlohmann::json& result_frames = FramesOf(result, result_file);
   const nlohmann::json& gt_frames = FramesOf(gt, gt_file);
-  if (result_frames.size() != gt_frames.size()) {
+  // A fit of the first N frames (fit --frames N) is compared on those.
+  if (result_frames.size() > gt_frames.size() || result_frames.empty()) {
     ThrowInputError(result_file, "has " + std::to_string(result_frames.size()) + " frames, " +
                                      gt_file + " has " + std::to_string(gt_frames.size()));
   }
-  out.frames = static_cast<int>(gt_frames.size());
+  out.frames = static_cast<int>(result_frames.size());
 
   // --- joints ---
   std::vector<std::string> joint_names;
   std::vector<double> joint_sums_cm;
-  out.joint_errors_cm.reserve(gt_frames.size() * TrackerJointNames().size());
-  for (std::size_t f = 0; f < gt_frames.size(); ++f) {
+  out.joint_errors_cm.reserve(result_frames.size() * TrackerJointNames().size());
+  for (std::size_t f = 0; f < result_frames.size(); ++f) {
     const std::string where = "frames[" + std::to_string(f) + "]";
     const nlohmann::json& gt_frame = gt_frames[f];
     const nlohmann::json& result_frame = result_frames[f];
@@ -501,6 +501,7 @@ nlohmann::json EvaluationToJson(const Evaluation& evaluation) {
                          {"gt", s.gt_file},
                          {"subject", s.subject},
                          {"frames", s.frames},
+                         {"cross_model", s.cross_model},
                          {"measurements_cm", measurements},
                          {"joints_cm", JointsJson(s.joints)}});
   }

@@ -92,6 +92,7 @@ struct SequenceEvaluation {
   std::string gt_file;      // the gt/gt.json read
   std::string subject;      // repeatability key: gt "model" + the JSON of gt "subject"
   int frames = 0;
+  bool cross_model = false;  // the result's model is not the one that rendered the sequence
   // Empty when the result has no "measurements_cm" (a --track-only fit): joints only.
   std::vector<MeasurementError> measurements;
   JointErrorSummary joints;

@@ -293,14 +293,16 @@ std::string ErrorOf(const nlohmann::json& result, const nlohmann::json& gt) {
 
 TEST(Evaluation, MismatchedInputsAreInputErrorsNamingTheFile) {
   const nlohmann::json gt = MakeGt(1);
+  nlohmann::json more = MakeResult(gt, {});
+  more["frames"].push_back(more["frames"][0]);
+  EXPECT_EQ(ErrorOf(more, gt), "RESULT.json: has 4 frames, GT.json has 3");
   nlohmann::json fewer = MakeResult(gt, {});
-  fewer["frames"].erase(fewer["frames"].size() - 1);
-  EXPECT_EQ(ErrorOf(fewer, gt), "RESULT.json: has 2 frames, GT.json has 3");
+  fewer["frames"].erase(fewer["frames"].size() - 1);  // fit --frames 2: compared on 2 frames
+  EXPECT_EQ(EvaluateSequence(fewer, "RESULT.json", gt, "GT.json").frames, 2);
 
-  nlohmann::json other_model = MakeResult(gt, {});
+  nlohmann::json other_model = MakeResult(gt, {});  // cross-model fits are evaluated
   other_model["model"] = "makehuman:/somewhere";
-  EXPECT_NE(ErrorOf(other_model, gt).find("RESULT.json: model \"makehuman:/somewhere\""),
-            std::string::npos);
+  EXPECT_TRUE(EvaluateSequence(other_model, "RESULT.json", gt, "GT.json").cross_model);
 
   nlohmann::json missing_joint = MakeResult(gt, {});
   missing_joint["frames"][1]["joints_camera"].erase("left_knee");

@@ -51,7 +51,21 @@ struct FitOptions {
 
 struct FitSettings {
   TrackerOptions tracker;
-  ModelerOptions modeler;
+  // The fit's modelling defaults, from the default-model turn of seed 7 (300 frames, Kinect v1
+  // noise; errors of chest / waist / hips / thigh / upper arm / height in cm):
+  //  - gamma3 = 0.003 (L1): 0 left the near-opposite incr/decr blendshape pairs of the default
+  //    model both at 1 (an ill-posed A) and the girths 3-6 cm off; 0.003 keeps 3 tags.
+  //  - contour weight 0.5e-5 per px^2 (a quarter of the tracker's): the Kinect's depth edges lose
+  //    a pixel or two at grazing angles, so the depth contour sits inside the true outline and a
+  //    full contour weight shrinks every girth (-2.2 / -4.9 / -2.1 / -1.1 / -1.4 / -1.5); without
+  //    the contour the height is free (+3.5); at a quarter: -1.1 / -5.2 / -0.5 / -0.6 / -1.9 /
+  //    +1.4.
+  ModelerOptions modeler = [] {
+    ModelerOptions o;
+    o.solver.regularization_weight = 0.003;
+    o.contour_weight = 0.5e-5;
+    return o;
+  }();
   FitOptions fit;
   TextureBakerOptions texture;
   void Check() const;

@@ -187,6 +187,19 @@ class Tracker {
   const TrackerOptions& options() const { return options_; }
   const Skinner& skinner() const { return skinner_; }
   const Image<std::uint8_t>& person_mask() const { return mask_; }
+  // The last frame's data, for the Modeler (Eq. 9 uses the tracking correspondences) and the
+  // contour overlays (Fig. 10): correspondences of the last outer iteration, the depth contour,
+  // the mesh silhouette of the last render, the organized points of the frame.
+  std::span<const SurfaceCorrespondence> surface_matches() const { return surface_matches_; }
+  std::span<const ContourCorrespondence> contour_matches() const { return contour_matches_; }
+  std::span<const ContourPixel> depth_contour() const { return depth_contour_; }
+  std::span<const SilhouetteVertex> silhouette() const { return silhouette_; }
+  const OrganizedPoints& points() const { return points_; }
+  const PinholeCamera& camera() const { return camera_; }
+  // The floor found in the first frame (status kNoFloor when there was none).
+  const FloorPlane& floor() const { return floor_; }
+  // A new fixed shape (the Modeler's latest); the pose history is kept.
+  void SetShape(const Eigen::VectorXd& shape) { skinner_.SetShape(shape); }
 
  private:
   void Preprocess(const Image<std::uint16_t>& depth, double depth_scale,

@@ -1,0 +1,233 @@
+#include "pipeline/fit_session.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "model/skinning.h"
+#include "pipeline/modeler.h"
+#include "solve/shape_solver.h"
+
+namespace bodies {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Skeleton scaling: Gauss-Newton steps on the landmark distances, and the L2 pull towards the
+// mean shape (per squared metre of length error: 1e-4 lets a weight of 1 cost like 1 cm of
+// error, so a length the data does not determine stays near the mean).
+constexpr int kSkeletonIterations = 5;
+constexpr double kSkeletonRegularization = 1e-4;
+
+// §2.7: why a frame gives no modelling constraints.
+std::string RejectionReason(const TrackerSummary& s, const FitOptions& fit) {
+  if (s.overlap < fit.min_frame_overlap) return "overlap below min_frame_overlap";
+  if (s.discrepancy_m > fit.max_frame_discrepancy_m)
+    return "depth discrepancy above max_frame_discrepancy_m";
+  if (s.recovery_attempted && !s.recovered) return "tracking failed: " + s.failure_reason;
+  return "";
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> SkeletonLengthPairs(const BodyModel& model) {
+  static const char* const kPairs[][2] = {
+      {"left_shoulder", "left_elbow"},
+      {"left_elbow", "left_hand"},
+      {"right_shoulder", "right_elbow"},
+      {"right_elbow", "right_hand"},
+      {"left_hip", "left_knee"},
+      {"left_knee", "left_foot"},
+      {"right_hip", "right_knee"},
+      {"right_knee", "right_foot"},
+      {"left_shoulder", "right_shoulder"},
+      {"left_hip", "right_hip"},
+      {"neck", "torso"},
+      {"head", "neck"},
+  };
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& pair : kPairs) {
+    const int a = model.FindLandmark(pair[0]);
+    const int b = model.FindLandmark(pair[1]);
+    if (a >= 0 && b >= 0) pairs.emplace_back(a, b);
+  }
+  return pairs;
+}
+
+std::vector<double> MedianFeatureLengths(const BodyModel& model, const LandmarksFile& landmarks) {
+  const std::vector<std::pair<int, int>> pairs = SkeletonLengthPairs(model);
+  std::vector<double> medians(pairs.size(), -1.0);
+  std::vector<double> lengths;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int a = landmarks.FindJoint(model.landmarks[pairs[p].first].name);
+    const int b = landmarks.FindJoint(model.landmarks[pairs[p].second].name);
+    if (a < 0 || b < 0) continue;
+    lengths.clear();
+    for (const LandmarksFrame& frame : landmarks.frames) {
+      const auto& pa = frame.positions[a];
+      const auto& pb = frame.positions[b];
+      if (!pa || !pb || frame.confidence[a] <= 0 || frame.confidence[b] <= 0) continue;
+      lengths.push_back((*pa - *pb).norm());
+    }
+    if (lengths.empty()) continue;
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    medians[p] = lengths[lengths.size() / 2];
+  }
+  return medians;
+}
+
+Eigen::VectorXd ShapeFromSkeletonLengths(const BodyModel& model,
+                                         const std::vector<double>& lengths) {
+  const std::vector<std::pair<int, int>> pairs = SkeletonLengthPairs(model);
+  BODIES_CHECK(lengths.size() == pairs.size(), "one length per skeleton pair");
+  const int shapes = model.num_shapes();
+  Eigen::VectorXd shape = Eigen::VectorXd::Zero(shapes);
+  if (std::none_of(lengths.begin(), lengths.end(), [](double l) { return l > 0; })) return shape;
+  Skinner skinner(model);
+  ShapeSolverOptions solver_options;
+  solver_options.regularization = ShapeRegularization::kL2;
+  solver_options.method = ShapeSolverMethod::kProjectedSor;
+  solver_options.regularization_weight = kSkeletonRegularization;
+  ShapeSolver solver(solver_options);
+  Eigen::VectorXd positions;
+  JacobianMatrix d_shape;
+  for (int iteration = 0; iteration < kSkeletonIterations; ++iteration) {
+    skinner.SetShape(shape);
+    skinner.SetPose(Eigen::VectorXd::Zero(model.pose_size()));
+    skinner.LandmarkJacobians(positions, nullptr, &d_shape);
+    ShapeQuadratic quadratic;
+    quadratic.A = Eigen::MatrixXd::Zero(shapes, shapes);
+    quadratic.r = Eigen::VectorXd::Zero(shapes);
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      if (lengths[p] <= 0) continue;
+      const int a = pairs[p].first;
+      const int b = pairs[p].second;
+      const Eigen::Vector3d span = positions.segment<3>(3 * a) - positions.segment<3>(3 * b);
+      const double distance = span.norm();
+      if (distance <= 0) continue;
+      const Eigen::RowVectorXd row = (span / distance).transpose() *
+                                     (d_shape.middleRows<3>(3 * a) - d_shape.middleRows<3>(3 * b));
+      // Residual distance(s) - length ~ row s - y, y = length - distance + row shape.
+      const double y = lengths[p] - distance + row.dot(shape);
+      quadratic.A += row.transpose() * row;
+      quadratic.r += row.transpose() * y;
+      quadratic.c += y * y;
+    }
+    solver.Solve(quadratic, shape);
+  }
+  return shape;
+}
+
+FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
+                      const FitSessionOptions& options, const PosePrior* prior) {
+  const FitSettings& settings = options.settings;
+  settings.Check();
+  const FitOptions& fit = settings.fit;
+  const SequenceInfo& info = reader.info();
+  const bool landmarks = options.use_landmarks && info.has_landmarks();
+  const int count = options.max_frames > 0 ? std::min(options.max_frames, reader.num_frames())
+                                           : reader.num_frames();
+  if (count == 0) ThrowInputError(reader.folder(), "the sequence has no frames");
+  const Clock::time_point start = Clock::now();
+
+  FitResult result;
+  result.start_shape = Eigen::VectorXd::Zero(model.num_shapes());
+  const bool track_only = options.fixed_shape.has_value();
+  if (track_only) {
+    BODIES_CHECK(options.fixed_shape->size() == model.num_shapes(), "fixed shape of wrong size");
+    result.start_shape = *options.fixed_shape;
+  } else if (landmarks && fit.skeleton_scaling) {
+    result.start_shape =
+        ShapeFromSkeletonLengths(model, MedianFeatureLengths(model, reader.landmarks()));
+  }
+  ModelerOptions modeler_options = settings.modeler;
+  const bool offline = fit.mode == FitMode::kOffline && !track_only;
+  if (offline) modeler_options.accumulation.temporal_decay = 1.0;
+  Modeler modeler(model, modeler_options);
+  modeler.SetShape(result.start_shape);
+  Eigen::VectorXd shape = result.start_shape;
+  Tracker tracker(model, shape, settings.tracker, prior);
+
+  Image<std::uint16_t> depth;
+  Eigen::VectorXd joints;
+  const int passes = offline ? fit.offline_passes : 1;
+  double modeling_ms = 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    tracker.StartSequence();
+    tracker.SetShape(shape);
+    modeler.Reset();
+    result.frames.assign(static_cast<std::size_t>(count), FitFrame());
+    result.frames_used = 0;
+    result.preprocess_ms = result.ik_ms = result.correspondences_ms = result.solve_ms =
+        result.track_ms = 0;
+    for (int f = 0; f < count; ++f) {
+      reader.ReadDepth(f, depth);
+      const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
+      FeatureObservations features;
+      if (landmarks) features = FeaturesOfFrame(model, reader.landmarks(), f);
+      FitFrame& frame = result.frames[static_cast<std::size_t>(f)];
+      frame.index = f;
+      frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera,
+                                     landmarks ? &features : nullptr, source);
+      frame.summary = tracker.summary();
+      tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
+      frame.joints_camera.resize(model.landmarks.size());
+      for (std::size_t j = 0; j < frame.joints_camera.size(); ++j)
+        frame.joints_camera[j] = joints.segment<3>(3 * static_cast<int>(j));
+      if (f == 0 && pass == 0 && tracker.floor().found()) {
+        result.floor_found = true;
+        result.floor_normal_in_camera = tracker.floor().normal_in_camera.cast<double>();
+        result.floor_offset = tracker.floor().offset;
+      }
+
+      // --- modelling (§2.7): the frame's constraints at the shape it was tracked with ---
+      const Clock::time_point modeling_start = Clock::now();
+      frame.reason = track_only ? "track only" : RejectionReason(frame.summary, fit);
+      if (frame.reason.empty()) {
+        frame.used_for_shape = modeler.AddFrame(tracker.skinner(), tracker.surface_matches(),
+                                                tracker.contour_matches(), tracker.camera());
+        if (!frame.used_for_shape) frame.reason = "no usable modelling constraints";
+      }
+      if (frame.used_for_shape) ++result.frames_used;
+      if (!offline && frame.used_for_shape && modeler.num_frames() >= fit.warmup_frames) {
+        shape = modeler.Solve();
+        tracker.SetShape(shape);
+      }
+      modeling_ms += MillisecondsSince(modeling_start);
+
+      const TrackerSummary& s = frame.summary;
+      result.preprocess_ms += s.preprocess_ms;
+      result.ik_ms += s.ik_ms;
+      result.correspondences_ms += s.correspondences_ms;
+      result.solve_ms += s.solve_ms;
+      result.track_ms += s.total_ms;
+      ++result.frames_processed;
+      if (options.on_frame) options.on_frame(pass, f, tracker);
+    }
+    result.passes = pass + 1;
+    if (!offline) break;
+    const Clock::time_point modeling_start = Clock::now();
+    const Eigen::VectorXd previous = shape;
+    if (modeler.num_frames() > 0) shape = modeler.Solve();
+    modeling_ms += MillisecondsSince(modeling_start);
+    const double change = (shape - previous).cwiseAbs().maxCoeff();
+    result.pass_changes.push_back(change);
+    if (change <= fit.shape_tolerance) break;
+  }
+  if (result.frames_used == 0 && !track_only)
+    ThrowInputError(reader.folder(), "no frame could be tracked well enough to fit the shape");
+  result.shape = shape;
+  for (double* stage : {&result.preprocess_ms, &result.ik_ms, &result.correspondences_ms,
+                        &result.solve_ms, &result.track_ms})
+    *stage /= count;
+  result.modeling_ms = modeling_ms / result.frames_processed;
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+}  // namespace bodies

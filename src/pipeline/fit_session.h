@@ -1,0 +1,79 @@
+#pragma once
+// `bodies fit`: track a whole sequence and fit the semantic shape (paper §2.7, §3).
+//
+// Online (FitMode::kOnline, Eq. 12-14 with gamma < 1): after every tracked frame that passes the
+// §2.7 checks, its modelling constraints (Modeler::AddFrame, linearised at the current shape) are
+// accumulated and the shape is solved again; the tracker continues with the new shape.
+// Offline (kOffline, gamma = 1): a pass tracks the whole sequence with the shape fixed and
+// accumulates every usable frame; the shape is solved once at the end; the next pass re-tracks
+// with it, until the shape stops changing (FitOptions::shape_tolerance) or offline_passes.
+// Before the first frame, with landmarks, §3's skeleton scaling picks the start shape whose
+// landmark distances match the median feature distances of the sequence.
+//
+// Frames are streamed from disk (one depth frame in memory at a time, each pass re-reads them);
+// only the per-frame results (poses, joints, summaries: ~1 KB a frame) are kept.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "io/sequence.h"
+#include "pipeline/fit_settings.h"
+#include "pipeline/session.h"
+
+namespace bodies {
+
+struct FitFrame {
+  int index = 0;
+  Eigen::VectorXd pose;                        // camera frame
+  std::vector<Eigen::Vector3d> joints_camera;  // model.landmarks order
+  TrackerSummary summary;
+  bool used_for_shape = false;
+  std::string reason;  // why the frame gave no modelling constraints ("" when used)
+};
+
+struct FitResult {
+  Eigen::VectorXd shape;
+  Eigen::VectorXd start_shape;   // after skeleton scaling (zeros without)
+  std::vector<FitFrame> frames;  // of the last pass
+  int passes = 0;
+  int frames_used = 0;
+  double modeling_ms = 0;  // mean per frame of AddFrame + Solve
+  // Mean ms per frame of each tracking stage over the last pass, and the whole fit's wall time.
+  double preprocess_ms = 0, ik_ms = 0, correspondences_ms = 0, solve_ms = 0, track_ms = 0;
+  double seconds = 0;
+  int frames_processed = 0;  // over all passes
+  // Offline: the largest weight change of each pass.
+  std::vector<double> pass_changes;
+  // The floor normal and offset of the first frame (camera frame), when found.
+  bool floor_found = false;
+  Eigen::Vector3d floor_normal_in_camera{0, -1, 0};
+  double floor_offset = 0;
+};
+
+struct FitSessionOptions {
+  FitSettings settings;
+  bool use_landmarks = true;
+  int max_frames = 0;  // first N frames only (0 = all)
+  // Track only (no modelling, no skeleton scaling) with this shape when set (S weights).
+  std::optional<Eigen::VectorXd> fixed_shape;
+  // Called after every tracked frame, with the tracker still holding that frame's data.
+  std::function<void(int pass, int frame, const Tracker& tracker)> on_frame;
+};
+
+FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
+                      const FitSessionOptions& options, const PosePrior* prior = nullptr);
+
+// §3 skeleton scaling: the shape in [0, 1]^S whose rest landmark distances (shoulder-elbow,
+// elbow-hand, hip-knee, knee-foot, shoulder and hip widths, neck-torso, head-neck) best match
+// `lengths` (metres, same pairs as SkeletonLengthPairs, <= 0 = unknown) in least squares, with
+// a small L2 pull to the mean shape. Returns zeros when no pair is known.
+std::vector<std::pair<int, int>> SkeletonLengthPairs(const BodyModel& model);
+Eigen::VectorXd ShapeFromSkeletonLengths(const BodyModel& model,
+                                         const std::vector<double>& lengths);
+// The median over the landmark frames of each SkeletonLengthPairs distance (-1 where never seen).
+std::vector<double> MedianFeatureLengths(const BodyModel& model, const LandmarksFile& landmarks);
+
+}  // namespace bodies
