@@ -9,16 +9,16 @@
 
 #include "core/error.h"
 #include "model/default_model.h"
+#include "testing/temp_folder.h"
 
 namespace bodies {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path ScratchFolder(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("bodies_session_test_" + std::to_string(::getpid())) / name;
-  fs::remove_all(dir);
+// A sequence-like folder with gt/ inside the test's TempFolder (removed when the test ends).
+fs::path ScratchFolder(const testing::TempFolder& temp, const std::string& name) {
+  const fs::path dir = temp.path() / name;
   fs::create_directories(dir / "gt");
   return dir;
 }
@@ -28,7 +28,8 @@ void WriteText(const fs::path& path, const std::string& text) { std::ofstream(pa
 TEST(Session, ShapeFromGroundTruthReadsWeightsByName) {
   const BodyModel& model = DefaultBodyModel();
   ASSERT_GE(model.num_shapes(), 2);
-  const fs::path dir = ScratchFolder("shape");
+  const testing::TempFolder temp;
+  const fs::path dir = ScratchFolder(temp, "shape");
   WriteText(dir / "gt" / "gt.json",
             "{\"model\": \"default\", \"shape\": {\"" + model.blendshape_names[1] + "\": 0.25}}");
   const Eigen::VectorXd shape = ShapeFromGroundTruth(model, dir.string());
@@ -41,7 +42,8 @@ TEST(Session, ShapeFromGroundTruthReadsWeightsByName) {
 
 TEST(Session, UnknownBlendshapeOrMissingFileIsInputErrorNamingTheFile) {
   const BodyModel& model = DefaultBodyModel();
-  const fs::path dir = ScratchFolder("bad");
+  const testing::TempFolder temp;
+  const fs::path dir = ScratchFolder(temp, "bad");
   EXPECT_THROW(ShapeFromGroundTruth(model, dir.string()), InputError);
   EXPECT_EQ(ModelSpecFromGroundTruth(dir.string()), "");
   WriteText(dir / "gt" / "gt.json", "{\"model\": \"default\", \"shape\": {\"no-such\": 0.5}}");

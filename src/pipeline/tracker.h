@@ -182,6 +182,12 @@ class Tracker {
     history_ = 0;
     discrepancy_count_ = 0;
   }
+  // Continues the sequence from `pose` as the previous frame's pose (no velocity), keeping the
+  // recent discrepancies: resuming after a gap, or a test of the failure handling.
+  void ContinueFrom(const Eigen::VectorXd& pose) {
+    previous_ = pose;
+    history_ = 1;
+  }
 
   const TrackerSummary& summary() const { return summary_; }
   const TrackerOptions& options() const { return options_; }

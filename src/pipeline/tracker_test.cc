@@ -160,6 +160,45 @@ TEST(Tracker, UndoesLeftRightSwappedLandmarks) {
   EXPECT_LT(FrameJointError(tracker, 1), 0.03);
 }
 
+// Tracks frames 0..7 from depth alone, then continues frame 8 from a contorted pose (every joint
+// angle 0.5 rad off the good one, alternating signs) and returns the joint error of frame 8.
+double ErrorAfterContortion(const TrackerOptions& options, TrackerSummary* summary) {
+  const BodyModel& model = DefaultBodyModel();
+  SequenceReader reader(SmallSequence());
+  const SequenceInfo& info = reader.info();
+  Tracker tracker(model, ShapeFromGroundTruth(model, SmallSequence()), options);
+  Image<std::uint16_t> depth;
+  Eigen::VectorXd pose;
+  for (int f = 0; f < 8; ++f) {
+    reader.ReadDepth(f, depth);
+    pose = tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
+  }
+  for (int k = 6; k < pose.size(); ++k) pose[k] += (k % 2 == 0 ? 0.5 : -0.5);
+  tracker.ContinueFrom(pose);
+  reader.ReadDepth(8, depth);
+  tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
+  *summary = tracker.summary();
+  return FrameJointError(tracker, 8);
+}
+
+TEST(Tracker, DetectsALostPoseAndRecoversFromTheRestPoseHypothesis) {
+  TrackerSummary with;
+  const double recovered = ErrorAfterContortion(TrackerOptions{}, &with);
+  TrackerOptions no_recovery;
+  no_recovery.max_discrepancy_m = 1e3;
+  no_recovery.failure_discrepancy_ratio = 1e3;
+  no_recovery.min_overlap = 0;
+  TrackerSummary without;
+  const double stuck = ErrorAfterContortion(no_recovery, &without);
+  std::printf("contorted start: %.1f mm with recovery (%s), %.1f mm without\n", 1000 * recovered,
+              with.failure_reason.c_str(), 1000 * stuck);
+  EXPECT_TRUE(with.recovery_attempted);
+  EXPECT_TRUE(with.recovered);
+  EXPECT_FALSE(without.recovery_attempted);
+  EXPECT_LT(recovered, 0.03);
+  EXPECT_GT(stuck, recovered + 0.02);
+}
+
 TEST(Tracker, RejectsInvalidOptions) {
   TrackerOptions options;
   options.max_surface_distance_m = 0;
