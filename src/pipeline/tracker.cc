@@ -15,6 +15,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Side (pixels) of the cells of the contour-pixel grid (Tracker::BuildContourGrid).
+constexpr int kContourCell = 8;
+
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -296,6 +299,26 @@ void Tracker::ComputeFreeSpace() {
                "distanceTransform reallocated its output");
 }
 
+void Tracker::BuildContourGrid() {
+  // Counting sort of the contour pixels by cell: the nearest-pixel search of every silhouette
+  // vertex then visits a few cells instead of the whole contour (brute force cost ~30 ms of the
+  // ~100 ms per 640x480 frame on MakeHuman, bench/track_table2's "no contour" row).
+  grid_width_ = (mask_.width() + kContourCell - 1) / kContourCell;
+  grid_height_ = (mask_.height() + kContourCell - 1) / kContourCell;
+  grid_start_.assign(static_cast<std::size_t>(grid_width_ * grid_height_ + 1), 0);
+  const auto cell_of = [&](const ContourPixel& p) {
+    return (p.pixel.y() / kContourCell) * grid_width_ + p.pixel.x() / kContourCell;
+  };
+  for (const ContourPixel& p : depth_contour_)
+    ++grid_start_[static_cast<std::size_t>(cell_of(p) + 1)];
+  for (std::size_t c = 1; c < grid_start_.size(); ++c) grid_start_[c] += grid_start_[c - 1];
+  grid_items_.resize(depth_contour_.size());
+  grid_fill_.assign(grid_start_.begin(), grid_start_.end() - 1);
+  for (std::size_t c = 0; c < depth_contour_.size(); ++c)
+    grid_items_[static_cast<std::size_t>(
+        grid_fill_[static_cast<std::size_t>(cell_of(depth_contour_[c]))]++)] = static_cast<int>(c);
+}
+
 void Tracker::FindContourCorrespondences() {
   // §2.4: each silhouette vertex of the render is paired with the nearest depth-contour pixel
   // whose 2D normal points the same way (an arm's left edge never matches its right edge).
@@ -304,6 +327,7 @@ void Tracker::FindContourCorrespondences() {
   contour_matches_.clear();
   const double min_cos = std::cos(options_.max_contour_normal_angle_rad);
   const double max_distance2 = options_.max_contour_distance_px * options_.max_contour_distance_px;
+  const float reach = static_cast<float>(options_.max_contour_distance_px);
   const float margin = static_cast<float>(options_.border_margin_px);
   const float right = static_cast<float>(render_.triangle_id.width() - 1) - margin;
   const float bottom = static_cast<float>(render_.triangle_id.height() - 1) - margin;
@@ -328,13 +352,26 @@ void Tracker::FindContourCorrespondences() {
     }
     double best = max_distance2;
     int best_index = -1;
-    for (std::size_t c = 0; c < depth_contour_.size(); ++c) {
-      const ContourPixel& p = depth_contour_[c];
-      if (p.normal.dot(s.normal) < min_cos) continue;
-      const double d2 = (p.pixel.cast<float>() - s.pixel).squaredNorm();
-      if (d2 < best) {
-        best = d2;
-        best_index = static_cast<int>(c);
+    // Only the grid cells within max_contour_distance_px (ContourGrid).
+    const int x0 = std::max(0, static_cast<int>((s.pixel.x() - reach) / kContourCell));
+    const int x1 =
+        std::min(grid_width_ - 1, static_cast<int>((s.pixel.x() + reach) / kContourCell));
+    const int y0 = std::max(0, static_cast<int>((s.pixel.y() - reach) / kContourCell));
+    const int y1 =
+        std::min(grid_height_ - 1, static_cast<int>((s.pixel.y() + reach) / kContourCell));
+    for (int gy = y0; gy <= y1; ++gy) {
+      for (int gx = x0; gx <= x1; ++gx) {
+        const int cell = gy * grid_width_ + gx;
+        for (int k = grid_start_[cell]; k < grid_start_[cell + 1]; ++k) {
+          const int c = grid_items_[k];
+          const ContourPixel& p = depth_contour_[static_cast<std::size_t>(c)];
+          if (p.normal.dot(s.normal) < min_cos) continue;
+          const double d2 = (p.pixel.cast<float>() - s.pixel).squaredNorm();
+          if (d2 < best || (d2 == best && c < best_index)) {
+            best = d2;
+            best_index = c;
+          }
+        }
       }
     }
     if (best_index < 0) continue;
@@ -534,7 +571,10 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   if (summary_.mask_pixels == 0)
     summary_.mask_pixels = segmenter_.SegmentStandingPerson(points_, floor, &mask_);
   contour_extractor_.Extract(points_.depth_m(), mask_, &depth_contour_);
-  if (options_.use_contour) ComputeFreeSpace();
+  if (options_.use_contour) {
+    ComputeFreeSpace();
+    BuildContourGrid();
+  }
   summary_.preprocess_ms = MillisecondsSince(frame_start);
 
   // --- IK on the features alone (Eq. 1 + prior), from the previous pose ---

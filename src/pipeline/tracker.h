@@ -220,6 +220,8 @@ class Tracker {
   void FindContourCorrespondences();
   // outside_distance_ and nearest_label_ of the current mask_.
   void ComputeFreeSpace();
+  // grid_* of the current depth_contour_.
+  void BuildContourGrid();
   double Overlap() const;
   double DepthDiscrepancy() const;
   // failure_reason of the current summary_, or "" when the frame was tracked.
@@ -261,6 +263,12 @@ class Tracker {
   Image<float> outside_distance_;
   Image<std::int32_t> nearest_label_;
   std::vector<Eigen::Vector2i> mask_pixels_;
+  // The depth contour's pixel indices bucketed by kContourCell x kContourCell cells (CSR).
+  int grid_width_ = 0;
+  int grid_height_ = 0;
+  std::vector<int> grid_start_;
+  std::vector<int> grid_fill_;
+  std::vector<int> grid_items_;
   std::vector<SilhouetteVertex> silhouette_;
   std::vector<int> candidate_vertices_;
   std::vector<Eigen::Vector2i> candidate_pixels_;
