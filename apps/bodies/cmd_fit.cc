@@ -211,6 +211,7 @@ FitReport RunFit(const FitRequest& request) {
            {"energy", s.energy},
            {"overlap", s.overlap},
            {"discrepancy_m", s.discrepancy_m},
+           {"coverage", s.coverage},
            {"used_for_shape", frame.used_for_shape},
            {"reason",
             frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},

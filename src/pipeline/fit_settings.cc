@@ -44,6 +44,8 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "max_discrepancy_m", &t.max_discrepancy_m},
       {"tracker", "discrepancy_truncation_m", &t.discrepancy_truncation_m},
       {"tracker", "failure_discrepancy_ratio", &t.failure_discrepancy_ratio},
+      {"tracker", "failure_uncovered_ratio", &t.failure_uncovered_ratio},
+      {"tracker", "min_uncovered_fraction", &t.min_uncovered_fraction},
       {"tracker", "discrepancy_window", &t.discrepancy_window},
       {"tracker", "recovery_yaw_penalty_m", &t.recovery_yaw_penalty_m},
       {"tracker", "contour_robust_scale_px", &t.contour_robust_scale_px},

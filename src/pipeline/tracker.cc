@@ -56,6 +56,9 @@ void TrackerOptions::Check() const {
   require(failure_discrepancy_ratio >= 1, "failure_discrepancy_ratio must be >= 1");
   require(discrepancy_window >= 1, "discrepancy_window must be >= 1");
   require(recovery_yaw_penalty_m >= 0, "recovery_yaw_penalty_m must be >= 0");
+  require(
+      failure_uncovered_ratio >= 1 && min_uncovered_fraction >= 0 && min_uncovered_fraction <= 1,
+      "failure_uncovered_ratio must be >= 1, min_uncovered_fraction in [0, 1]");
   require(free_space_min_px >= 0 && free_space_weight >= 0,
           "free_space_min_px and free_space_weight must be >= 0");
   require(contour_robust_scale_px > 0 && surface_robust_scale_m > 0, "robust scales must be > 0");
@@ -384,18 +387,21 @@ void Tracker::FindContourCorrespondences() {
   }
 }
 
-double Tracker::Overlap() const {
+double Tracker::Overlap() {
   int rendered = 0;
   int on_mask = 0;
+  int person = 0;
   for (int y = 0; y < render_.triangle_id.height(); ++y) {
     const std::int32_t* ids = render_.triangle_id.row(y);
     const std::uint8_t* mask = mask_.row(y);
     for (int x = 0; x < render_.triangle_id.width(); ++x) {
+      if (mask[x] != 0) ++person;
       if (ids[x] < 0) continue;
       ++rendered;
       if (mask[x] != 0) ++on_mask;
     }
   }
+  summary_.coverage = person > 0 ? static_cast<double>(on_mask) / person : 0.0;
   return rendered > 0 ? static_cast<double>(on_mask) / rendered : 0.0;
 }
 
@@ -424,11 +430,10 @@ double Tracker::DepthDiscrepancy() const {
   return count > 0 ? sum / count : options_.discrepancy_truncation_m;
 }
 
-double Tracker::RecentDiscrepancy() {
+double Tracker::RecentMedian(const std::vector<double>& ring) {
   const int count = std::min(discrepancy_count_, options_.discrepancy_window);
   if (count == 0) return 0;
-  sorted_discrepancies_.assign(recent_discrepancies_.begin(),
-                               recent_discrepancies_.begin() + count);
+  sorted_discrepancies_.assign(ring.begin(), ring.begin() + count);
   std::nth_element(sorted_discrepancies_.begin(), sorted_discrepancies_.begin() + count / 2,
                    sorted_discrepancies_.end());
   return sorted_discrepancies_[static_cast<std::size_t>(count / 2)];
@@ -441,6 +446,9 @@ std::string Tracker::FailureReason() const {
   if (recent_median_ > 0 &&
       summary_.discrepancy_m > options_.failure_discrepancy_ratio * recent_median_)
     return "depth discrepancy jumped above the recent frames'";
+  if (recent_uncovered_ > 0 && 1 - summary_.coverage > options_.min_uncovered_fraction &&
+      1 - summary_.coverage > options_.failure_uncovered_ratio * recent_uncovered_)
+    return "person pixels the model misses jumped above the recent frames'";
   return "";
 }
 
@@ -478,7 +486,8 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     pose = TrackFrame(depth, depth_scale, camera, features, predicted, /*with_smoothness=*/true,
                       source);
   }
-  recent_median_ = RecentDiscrepancy();
+  recent_median_ = RecentMedian(recent_discrepancies_);
+  recent_uncovered_ = RecentMedian(recent_uncovered_fractions_);
   std::string reason = FailureReason();
   if (!reason.empty()) {
     // Hypotheses, each tracked without the smoothness term (it would pull towards the failed
@@ -539,8 +548,11 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
   history_ = std::min(history_ + 1, 2);
   if (recent_discrepancies_.size() != static_cast<std::size_t>(options_.discrepancy_window))
     recent_discrepancies_.assign(static_cast<std::size_t>(options_.discrepancy_window), 0.0);
-  recent_discrepancies_[static_cast<std::size_t>(
-      discrepancy_count_ % options_.discrepancy_window)] = summary_.discrepancy_m;
+  if (recent_uncovered_fractions_.size() != recent_discrepancies_.size())
+    recent_uncovered_fractions_.assign(recent_discrepancies_.size(), 0.0);
+  const auto slot = static_cast<std::size_t>(discrepancy_count_ % options_.discrepancy_window);
+  recent_discrepancies_[slot] = summary_.discrepancy_m;
+  recent_uncovered_fractions_[slot] = 1 - summary_.coverage;
   ++discrepancy_count_;
   return pose;
 }

@@ -84,6 +84,12 @@ struct TrackerOptions {
   // The depth discrepancy truncates each pixel's error here, and charges it to pixels that only
   // the render or only the person mask covers.
   double discrepancy_truncation_m = 0.10;
+  // A limb the model lost (an arm raised while the model's hangs) hardly moves the discrepancy
+  // but leaves its pixels of the person mask uncovered: a failure too when the uncovered
+  // fraction of the mask is above min_uncovered_fraction and failure_uncovered_ratio times the
+  // recent median.
+  double failure_uncovered_ratio = 1.5;
+  double min_uncovered_fraction = 0.08;
   // Recovery from a failure: the frame is re-tracked from the previous pose turned about the
   // floor normal by each of these (radians), each once as it was and once with every joint
   // angle back at the rest pose (a limb lost while hidden is found again from the rest pose);
@@ -124,6 +130,7 @@ struct TrackerOptions {
 struct TrackerSummary {
   double energy = 0;      // final total energy of the last LM solve
   double overlap = 0;     // fraction of rendered model pixels on the person mask
+  double coverage = 0;    // fraction of person-mask pixels the rendered model covers
   bool reliable = false;  // overlap >= min_overlap (the paper's 45 % rule)
   int iterations = 0;     // LM trial steps over all solves
   SolverTermination termination = SolverTermination::kMaxIterations;  // of the last solve
@@ -222,15 +229,15 @@ class Tracker {
   void ComputeFreeSpace();
   // grid_* of the current depth_contour_.
   void BuildContourGrid();
-  double Overlap() const;
+  double Overlap();  // also sets summary_.coverage
   double DepthDiscrepancy() const;
   // failure_reason of the current summary_, or "" when the frame was tracked.
   std::string FailureReason() const;
   // previous_ turned about `up` by `yaw_rad` about its torso landmark.
   Eigen::VectorXd TurnedPose(const Eigen::VectorXd& pose, const Eigen::Vector3d& up,
                              double yaw_rad);
-  // Median discrepancy of the recent frames (0 before the first).
-  double RecentDiscrepancy();
+  // Median of the valid entries of a ring of the recent frames (0 before the first).
+  double RecentMedian(const std::vector<double>& ring);
 
   const BodyModel& model_;
   TrackerOptions options_;
@@ -283,6 +290,8 @@ class Tracker {
   std::vector<double> sorted_discrepancies_;
   int discrepancy_count_ = 0;
   double recent_median_ = 0;
+  std::vector<double> recent_uncovered_fractions_;
+  double recent_uncovered_ = 0;
   // TrackNext's history: the last two poses (history_ of them valid).
   Eigen::VectorXd previous_;
   Eigen::VectorXd before_;

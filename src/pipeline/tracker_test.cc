@@ -188,6 +188,7 @@ TEST(Tracker, DetectsALostPoseAndRecoversFromTheRestPoseHypothesis) {
   no_recovery.max_discrepancy_m = 1e3;
   no_recovery.failure_discrepancy_ratio = 1e3;
   no_recovery.min_overlap = 0;
+  no_recovery.min_uncovered_fraction = 1;
   TrackerSummary without;
   const double stuck = ErrorAfterContortion(no_recovery, &without);
   std::printf("contorted start: %.1f mm with recovery (%s), %.1f mm without\n", 1000 * recovered,
