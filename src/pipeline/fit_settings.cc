@@ -12,7 +12,7 @@
 namespace bodies {
 namespace {
 
-using ValuePointer = std::variant<double*, int*, bool*>;
+using ValuePointer = std::variant<double*, float*, int*, bool*>;
 
 struct Binding {
   const char* section;
@@ -53,6 +53,9 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "free_space_min_px", &t.free_space_min_px},
       {"tracker", "free_space_weight", &t.free_space_weight},
       {"tracker", "border_margin_px", &t.border_margin_px},
+      {"segmentation", "neighbour_jump_m", &t.segmentation.neighbour_jump_m},
+      {"segmentation", "seed_box_margin_m", &t.segmentation.seed_box_margin_m},
+      {"segmentation", "seed_depth_tolerance_m", &t.segmentation.seed_depth_tolerance_m},
       {"weights", "surface", &p.surface.weight},
       {"weights", "contour", &p.contour.weight},
       {"weights", "smoothness", &p.smoothness.weight},
@@ -131,7 +134,7 @@ void ApplyFitConfig(const nlohmann::json& config, const std::string& source,
             } else {
               if (!value.is_number() || !std::isfinite(value.get<double>()))
                 ThrowInputError(source, where + " must be a finite number");
-              *target = value.get<double>();
+              *target = static_cast<T>(value.get<double>());
             }
           },
           found->value);
