@@ -319,6 +319,21 @@ TEST(BodiesCli, TrainPriorWritesAPriorFromAFewClips) {
   EXPECT_GE(prior["explained_fraction"].get<double>(), 0.9);
   EXPECT_GE(prior["modes"].size(), 2u);
   EXPECT_FALSE(prior["bone_names"].empty());
+
+  // The fit uses it (recorded in result.json); a missing prior file is bad input.
+  const std::string seq = (dir / "seq").string();
+  ASSERT_EQ(RunBodies("simulate --out " + seq + " --frames 3 --no-rgb --seed 4").status, 0);
+  const auto result = dir / "result";
+  const CliRun fit =
+      RunBodies("fit " + seq + " --out " + result.string() + " --track-only --prior " + out);
+  ASSERT_EQ(fit.status, 0) << fit.err;
+  std::ifstream result_in(result / "result.json");
+  EXPECT_EQ(nlohmann::json::parse(result_in)["options"]["prior"], out);
+  const CliRun missing = RunBodies("fit " + seq + " --out " + (dir / "r2").string() +
+                                   " --track-only --prior " + (dir / "none.json").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("none.json"), std::string::npos) << missing.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "r2"));
 }
 
 // ---------------------------------------------------------------------------------------------
