@@ -19,10 +19,14 @@ double MillisecondsSince(Clock::time_point start) {
 }
 
 // Skeleton scaling: Gauss-Newton steps on the landmark distances, and the L2 pull towards the
-// mean shape (per squared metre of length error: 1e-4 lets a weight of 1 cost like 1 cm of
-// error, so a length the data does not determine stays near the mean).
+// mean shape (per squared metre of length error: 1e-3 lets a weight of 1 cost like 3 cm of
+// error, so a length the data does not determine stays near the mean). 12 lengths for 14-30
+// weights: with 1e-4 the MakeHuman start shapes had opposite pairs both near 1 (gender-female 1
+// with gender-male's partner, height-max 1 with height-min 0.58); with 1e-3 none, and the fitted
+// errors of two subjects dropped (height -5.8 -> -2.8 cm, chest -5.5 -> -4.7 cm; subject 12
+// every girth by 0.3-1 cm).
 constexpr int kSkeletonIterations = 5;
-constexpr double kSkeletonRegularization = 1e-4;
+constexpr double kSkeletonRegularization = 1e-3;
 
 // §2.7: why a frame gives no modelling constraints.
 std::string RejectionReason(const TrackerSummary& s, const FitOptions& fit) {
