@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <memory>
 
-#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "apps/bodies/commands.h"
@@ -57,15 +56,6 @@ Eigen::Isometry3d WorldFromCamera(const BodyModel& model, const FitResult& fit) 
   transform.linear() = world_from_camera;
   transform.translation() = -(world_from_camera * (centre - height * up));
   return transform;
-}
-
-// The folder DIR may be replaced only when it does not exist or holds a previous result.
-void CheckReplaceable(const fs::path& out) {
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return;
-  if (!fs::is_directory(out, ec)) ThrowInputError(out.string(), "exists and is not a folder");
-  if (!fs::is_empty(out, ec) && !fs::exists(out / "result.json", ec))
-    ThrowInputError(out.string(), "exists and does not hold a bodies result; not replacing it");
 }
 
 }  // namespace
@@ -136,8 +126,9 @@ FitReport RunFit(const FitRequest& request) {
       request.reg == "l1" ? ShapeRegularization::kL1 : ShapeRegularization::kL2;
   if (request.reg == "l2") settings.modeler.solver.method = ShapeSolverMethod::kProjectedSor;
   settings.fit.mode = request.mode == "online" ? FitMode::kOnline : FitMode::kOffline;
-  const fs::path out(request.out);
-  CheckReplaceable(out);
+  // Replaces only a previous result (its result.json); a failure leaves nothing half written.
+  StagedFolder output(request.out, "result.json");
+  const fs::path& staging = output.path();
 
   SequenceReader reader(request.sequence);
   // The sequence's own model (gt.json "model") unless the request names one.
@@ -168,149 +159,128 @@ FitReport RunFit(const FitRequest& request) {
   for (int k = 0; k < request.overlays; ++k)
     overlay_frames.push_back(static_cast<int>((static_cast<long>(k) * count) / request.overlays));
 
-  // Staging folder beside DIR, published by rename at the end.
-  std::error_code ec;
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec)) ThrowInputError(request.out, "parent folder does not exist");
-  const fs::path staging =
-      parent / ("." + out.filename().string() + ".partial" + std::to_string(::getpid()));
-  fs::remove_all(staging, ec);
-  fs::create_directories(staging, ec);
-  if (ec) ThrowInputError(request.out, "cannot create the output folder: " + ec.message());
-  try {
-    if (!overlay_frames.empty()) fs::create_directories(staging / "overlays");
-    // Offline, a later pass's overlay of a frame replaces the earlier pass's.
-    options.on_frame = [&](int pass, int frame, const Tracker& tracker) {
-      if (request.progress) bar.Update(pass * count + frame + 1);
-      if (std::find(overlay_frames.begin(), overlay_frames.end(), frame) == overlay_frames.end())
-        return;
-      char name[32];
-      std::snprintf(name, sizeof(name), "frame_%06d.png", frame);
-      WriteOverlayPng((staging / "overlays" / name).string(),
-                      RenderContourOverlay(tracker.points().depth_m(), tracker.depth_contour(),
-                                           tracker.silhouette()));
-    };
-    const FitResult fit = FitSequence(model, reader, options, prior.get());
-    if (request.progress) bar.Finish();
-    // --- result.json ---
-    BodyMeasurer measurer(model);
-    const Measurements measurements = measurer.Measure(fit.shape);
-    nlohmann::json shape_json = nlohmann::json::object();
-    for (int k = 0; k < model.num_shapes(); ++k)
-      shape_json[model.blendshape_names[k]] = fit.shape[k];
-    nlohmann::json frames = nlohmann::json::array();
-    for (const FitFrame& frame : fit.frames) {
-      nlohmann::json joints = nlohmann::json::object();
-      for (std::size_t j = 0; j < model.landmarks.size(); ++j)
-        joints[model.landmarks[j].name] = Vec3Json(frame.joints_camera[j]);
-      const TrackerSummary& s = frame.summary;
-      frames.push_back(
-          {{"index", frame.index},
-           {"joints_camera", joints},
-           {"pose", std::vector<double>(frame.pose.data(), frame.pose.data() + frame.pose.size())},
-           {"energy", s.energy},
-           {"overlap", s.overlap},
-           {"discrepancy_m", s.discrepancy_m},
-           {"coverage", s.coverage},
-           {"used_for_shape", frame.used_for_shape},
-           {"reason",
-            frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},
-           {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},
-                                                              {"recovered", s.recovered}}
-                                             : nlohmann::json(nullptr)},
-           {"iterations", s.iterations},
-           {"termination", ToString(s.termination)}});
-    }
-    nlohmann::json start_shape = nlohmann::json::object();
-    for (int k = 0; k < model.num_shapes(); ++k)
-      if (fit.start_shape[k] != 0) start_shape[model.blendshape_names[k]] = fit.start_shape[k];
-    const nlohmann::json result = {
-        {"format", "bodies-result/1"},
-        {"model", spec},
-        {"basis", model.basis_name},
-        {"reg", request.reg},
-        {"mode", request.track_only ? "track-only" : request.mode},
-        {"shape", shape_json},
-        {"start_shape", start_shape},
-        {"measurements_cm", MeasurementsToJson(measurements)},
-        {"frames", frames},
-        {"frames_used_for_shape", fit.frames_used},
-        {"passes", fit.passes},
-        {"pass_changes", fit.pass_changes},
-        {"timings_ms",
-         {{"preprocess", fit.preprocess_ms},
-          {"ik", fit.ik_ms},
-          {"correspondences", fit.correspondences_ms},
-          {"solve", fit.solve_ms},
-          {"tracking", fit.track_ms},
-          {"modeling", fit.modeling_ms},
-          {"total", 1000.0 * fit.seconds / fit.frames_processed}}},
-        {"fps", fit.frames_processed / fit.seconds},
-        {"options",
-         {{"track_only", request.track_only},
-          {"shape_from", request.track_only ? nlohmann::json(request.shape_from) : nullptr},
-          {"landmarks", options.use_landmarks && reader.info().has_landmarks()},
-          {"prior",
-           request.prior.empty() ? nlohmann::json("neutral") : nlohmann::json(request.prior)},
-          {"threads", request.threads},
-          {"frames", count},
-          {"settings", FitConfigJson(settings)}}}};
-    WriteFileAtomically((staging / "result.json").string(), result.dump(1) + "\n");
-
-    // --- meshes, motion, tags, texture ---
-    Skinner skinner(model);
-    skinner.SetShape(fit.shape);
-    WriteObj((staging / "body_rest.obj").string(), model, skinner.rest_vertices());
-    const Eigen::Isometry3d world_from_camera = WorldFromCamera(model, fit);
-    const Eigen::Vector3d root_head = skinner.rest_joints().head<3>();
-    GltfOptions gltf;
-    gltf.fps = reader.info().fps;
-    for (const FitFrame& frame : fit.frames)
-      gltf.poses.push_back(PoseInCamera(frame.pose, world_from_camera, root_head));
-    WriteGlb((staging / "body.glb").string(), model, fit.shape, gltf);
-    WriteBvh((staging / "motion.bvh").string(), model, fit.shape, gltf.poses, gltf.fps);
-    std::vector<std::pair<std::string, double>> tags;
-    for (int k = 0; k < model.num_shapes(); ++k)
-      tags.emplace_back(model.blendshape_names[k], fit.shape[k]);
-    WriteTagCloudSvg((staging / "tags.svg").string(), tags);
-    bool textured = false;
-    if (reader.info().has_rgb() && !model.corner_uvs.empty()) {
-      TextureBaker baker(model, settings.texture);
-      Image<Rgb8> rgb;
-      for (std::size_t f = 0; f < fit.frames.size();
-           f += static_cast<std::size_t>(settings.fit.texture_stride)) {
-        reader.ReadRgb(fit.frames[f].index, rgb);
-        skinner.SetPose(fit.frames[f].pose);
-        baker.AddFrame(skinner, rgb, reader.info().camera);
-      }
-      WriteTexturedObj((staging / "body_textured.obj").string(), model, skinner.rest_vertices(),
-                       baker.Finish(), "texture.png");
-      textured = true;
-    }
-
-    // --- publish ---
-    const fs::path old =
-        parent / ("." + out.filename().string() + ".old" + std::to_string(::getpid()));
-    if (fs::exists(out, ec)) fs::rename(out, old);
-    fs::rename(staging, out);
-    fs::remove_all(old, ec);
-    FitReport report;
-    report.frames = count;
-    report.frames_used = fit.frames_used;
-    report.fps = fit.frames_processed / fit.seconds;
-    report.tracking_ms = fit.track_ms;
-    report.modeling_ms = fit.modeling_ms;
-    std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s\n", request.out.c_str(),
-                count, fit.frames_used, fit.frames_processed / fit.seconds,
-                textured ? ", textured" : "");
-    std::printf("  height %.1f  chest %.1f  waist %.1f  hips %.1f  thigh %.1f  upper arm %.1f cm\n",
-                measurements.height_cm, measurements.chest_cm, measurements.waist_cm,
-                measurements.hips_cm, measurements.thigh_cm, measurements.upper_arm_cm);
-    return report;
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
+  if (!overlay_frames.empty()) fs::create_directories(staging / "overlays");
+  // Offline, a later pass's overlay of a frame replaces the earlier pass's.
+  options.on_frame = [&](int pass, int frame, const Tracker& tracker) {
+    if (request.progress) bar.Update(pass * count + frame + 1);
+    if (std::find(overlay_frames.begin(), overlay_frames.end(), frame) == overlay_frames.end())
+      return;
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%06d.png", frame);
+    WriteOverlayPng((staging / "overlays" / name).string(),
+                    RenderContourOverlay(tracker.points().depth_m(), tracker.depth_contour(),
+                                         tracker.silhouette()));
+  };
+  const FitResult fit = FitSequence(model, reader, options, prior.get());
+  if (request.progress) bar.Finish();
+  // --- result.json ---
+  BodyMeasurer measurer(model);
+  const Measurements measurements = measurer.Measure(fit.shape);
+  nlohmann::json shape_json = nlohmann::json::object();
+  for (int k = 0; k < model.num_shapes(); ++k) shape_json[model.blendshape_names[k]] = fit.shape[k];
+  nlohmann::json frames = nlohmann::json::array();
+  for (const FitFrame& frame : fit.frames) {
+    nlohmann::json joints = nlohmann::json::object();
+    for (std::size_t j = 0; j < model.landmarks.size(); ++j)
+      joints[model.landmarks[j].name] = Vec3Json(frame.joints_camera[j]);
+    const TrackerSummary& s = frame.summary;
+    frames.push_back(
+        {{"index", frame.index},
+         {"joints_camera", joints},
+         {"pose", std::vector<double>(frame.pose.data(), frame.pose.data() + frame.pose.size())},
+         {"energy", s.energy},
+         {"overlap", s.overlap},
+         {"discrepancy_m", s.discrepancy_m},
+         {"coverage", s.coverage},
+         {"used_for_shape", frame.used_for_shape},
+         {"reason", frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},
+         {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},
+                                                            {"recovered", s.recovered}}
+                                           : nlohmann::json(nullptr)},
+         {"iterations", s.iterations},
+         {"termination", ToString(s.termination)}});
   }
+  nlohmann::json start_shape = nlohmann::json::object();
+  for (int k = 0; k < model.num_shapes(); ++k)
+    if (fit.start_shape[k] != 0) start_shape[model.blendshape_names[k]] = fit.start_shape[k];
+  const nlohmann::json result = {
+      {"format", "bodies-result/1"},
+      {"model", spec},
+      {"basis", model.basis_name},
+      {"reg", request.reg},
+      {"mode", request.track_only ? "track-only" : request.mode},
+      {"shape", shape_json},
+      {"start_shape", start_shape},
+      {"measurements_cm", MeasurementsToJson(measurements)},
+      {"frames", frames},
+      {"frames_used_for_shape", fit.frames_used},
+      {"passes", fit.passes},
+      {"pass_changes", fit.pass_changes},
+      {"timings_ms",
+       {{"preprocess", fit.preprocess_ms},
+        {"ik", fit.ik_ms},
+        {"correspondences", fit.correspondences_ms},
+        {"solve", fit.solve_ms},
+        {"tracking", fit.track_ms},
+        {"modeling", fit.modeling_ms},
+        {"total", 1000.0 * fit.seconds / fit.frames_processed}}},
+      {"fps", fit.frames_processed / fit.seconds},
+      {"options",
+       {{"track_only", request.track_only},
+        {"shape_from", request.track_only ? nlohmann::json(request.shape_from) : nullptr},
+        {"landmarks", options.use_landmarks && reader.info().has_landmarks()},
+        {"prior",
+         request.prior.empty() ? nlohmann::json("neutral") : nlohmann::json(request.prior)},
+        {"threads", request.threads},
+        {"frames", count},
+        {"settings", FitConfigJson(settings)}}}};
+  WriteFileAtomically((staging / "result.json").string(), result.dump(1) + "\n");
+
+  // --- meshes, motion, tags, texture ---
+  Skinner skinner(model);
+  skinner.SetShape(fit.shape);
+  WriteObj((staging / "body_rest.obj").string(), model, skinner.rest_vertices());
+  const Eigen::Isometry3d world_from_camera = WorldFromCamera(model, fit);
+  const Eigen::Vector3d root_head = skinner.rest_joints().head<3>();
+  GltfOptions gltf;
+  gltf.fps = reader.info().fps;
+  for (const FitFrame& frame : fit.frames)
+    gltf.poses.push_back(PoseInCamera(frame.pose, world_from_camera, root_head));
+  WriteGlb((staging / "body.glb").string(), model, fit.shape, gltf);
+  WriteBvh((staging / "motion.bvh").string(), model, fit.shape, gltf.poses, gltf.fps);
+  std::vector<std::pair<std::string, double>> tags;
+  for (int k = 0; k < model.num_shapes(); ++k)
+    tags.emplace_back(model.blendshape_names[k], fit.shape[k]);
+  WriteTagCloudSvg((staging / "tags.svg").string(), tags);
+  bool textured = false;
+  if (reader.info().has_rgb() && !model.corner_uvs.empty()) {
+    TextureBaker baker(model, settings.texture);
+    Image<Rgb8> rgb;
+    for (std::size_t f = 0; f < fit.frames.size();
+         f += static_cast<std::size_t>(settings.fit.texture_stride)) {
+      reader.ReadRgb(fit.frames[f].index, rgb);
+      skinner.SetPose(fit.frames[f].pose);
+      baker.AddFrame(skinner, rgb, reader.info().camera);
+    }
+    WriteTexturedObj((staging / "body_textured.obj").string(), model, skinner.rest_vertices(),
+                     baker.Finish(), "texture.png");
+    textured = true;
+  }
+
+  output.Publish();
+  FitReport report;
+  report.frames = count;
+  report.frames_used = fit.frames_used;
+  report.fps = fit.frames_processed / fit.seconds;
+  report.tracking_ms = fit.track_ms;
+  report.modeling_ms = fit.modeling_ms;
+  std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s\n", request.out.c_str(),
+              count, fit.frames_used, fit.frames_processed / fit.seconds,
+              textured ? ", textured" : "");
+  std::printf("  height %.1f  chest %.1f  waist %.1f  hips %.1f  thigh %.1f  upper arm %.1f cm\n",
+              measurements.height_cm, measurements.chest_cm, measurements.waist_cm,
+              measurements.hips_cm, measurements.thigh_cm, measurements.upper_arm_cm);
+  return report;
 }
 
 }  // namespace bodies::app

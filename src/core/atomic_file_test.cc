@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "core/error.h"
@@ -53,6 +56,40 @@ TEST(AtomicFile, MissingFolderIsAnInputErrorNamingThePath) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent_bodies_dir/x.txt"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace bodies
+
+namespace bodies {
+namespace {
+
+TEST(StagedFolder, PublishesWholeReplacesOnlyAPreviousOutputAndCleansUpOnFailure) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("bodies_staged_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const fs::path out = root / "out";
+  {
+    StagedFolder staged(out.string(), "result.json");
+    std::ofstream(staged.path() / "result.json") << "1";
+    EXPECT_FALSE(fs::exists(out));  // nothing visible before Publish
+    staged.Publish();
+  }
+  EXPECT_TRUE(fs::exists(out / "result.json"));
+  {
+    StagedFolder again(out.string(), "result.json");  // a previous result: replaceable
+    std::ofstream(again.path() / "result.json") << "2";
+    // Destroyed without Publish (a failure): the old result stays, the staging folder goes.
+  }
+  EXPECT_EQ(ReadAll(out / "result.json"), "1");
+  EXPECT_EQ(std::distance(fs::directory_iterator(root), fs::directory_iterator()), 1);
+
+  fs::create_directories(root / "mine");
+  std::ofstream(root / "mine" / "notes.txt") << "keep";
+  EXPECT_THROW(StagedFolder((root / "mine").string(), "result.json"), InputError);
+  EXPECT_THROW(StagedFolder((root / "no" / "parent").string(), "result.json"), InputError);
+  fs::remove_all(root);
 }
 
 }  // namespace

@@ -1,7 +1,5 @@
 #include "sim/simulator.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -71,14 +69,6 @@ nlohmann::json NoiseJson(const SimulatorOptions& o) {
 }
 
 // Ensures `folder` may be replaced: absent, empty, or a previous bodies-seq folder.
-void CheckReplaceable(const fs::path& folder) {
-  std::error_code ec;
-  if (!fs::exists(folder, ec)) return;
-  if (!fs::is_directory(folder, ec)) ThrowInputError(folder.string(), "exists and is not a folder");
-  if (fs::is_empty(folder, ec) || fs::exists(folder / "sequence.json", ec)) return;
-  ThrowInputError(folder.string(),
-                  "folder exists and is not a bodies sequence; refusing to replace it");
-}
 
 }  // namespace
 
@@ -114,175 +104,160 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
                       const SimulatorOptions& options, const std::string& folder,
                       const std::function<void(int, int)>& progress) {
   options.Check();
-  const fs::path target(folder);
-  CheckReplaceable(target);
-  std::error_code ec;
-  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec)) ThrowInputError(folder, "parent folder does not exist");
-  const fs::path staging =
-      parent / ("." + target.filename().string() + ".partial" + std::to_string(::getpid()));
-  fs::remove_all(staging, ec);
+  // Replaces only a previous sequence (its sequence.json); a failure leaves nothing half written.
+  StagedFolder output(folder, "sequence.json");
+  const fs::path& staging = output.path();
 
-  try {
-    // --- subject, motion, camera, scene ---
-    const Subject subject = MakeSubject(base_model, options.subject, SubjectSeed(options));
-    const BodyModel model = ModelOfSubject(base_model, subject);
-    const Motion motion = MotionFromSpec(options.motion, model, options.frames, options.fps);
+  // --- subject, motion, camera, scene ---
+  const Subject subject = MakeSubject(base_model, options.subject, SubjectSeed(options));
+  const BodyModel model = ModelOfSubject(base_model, subject);
+  const Motion motion = MotionFromSpec(options.motion, model, options.frames, options.fps);
 
-    Skinner skinner(model);
-    skinner.SetShape(subject.shape);
-    double sole_y = INFINITY;
-    for (int i = 0; i < model.num_vertices(); ++i)
-      sole_y = std::min(sole_y, skinner.rest_vertices()[3 * i + 1]);
-    const Eigen::Isometry3d world_from_model(Eigen::Translation3d(0, -sole_y, 0));
-    const Eigen::Vector3d root_rest_head = skinner.rest_joints().head<3>();
+  Skinner skinner(model);
+  skinner.SetShape(subject.shape);
+  double sole_y = INFINITY;
+  for (int i = 0; i < model.num_vertices(); ++i)
+    sole_y = std::min(sole_y, skinner.rest_vertices()[3 * i + 1]);
+  const Eigen::Isometry3d world_from_model(Eigen::Translation3d(0, -sole_y, 0));
+  const Eigen::Vector3d root_rest_head = skinner.rest_joints().head<3>();
 
-    std::mt19937_64 camera_rng(SubSeed(options.seed, kCameraStream));
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const double distance =
-        options.camera_distance_min_m +
-        unit(camera_rng) * (options.camera_distance_max_m - options.camera_distance_min_m);
-    const double height =
-        options.camera_height_min_m +
-        unit(camera_rng) * (options.camera_height_max_m - options.camera_height_min_m);
-    const Eigen::Isometry3d camera_from_world = CameraFromWorldLookingAt(
-        Eigen::Vector3d(0, height, distance), Eigen::Vector3d(0, options.look_at_height_m, 0));
-    const Eigen::Isometry3d camera_from_model = camera_from_world * world_from_model;
-    const Scene scene = MakeScene(options.scene, SubSeed(options.seed, kSceneStream));
+  std::mt19937_64 camera_rng(SubSeed(options.seed, kCameraStream));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double distance =
+      options.camera_distance_min_m +
+      unit(camera_rng) * (options.camera_distance_max_m - options.camera_distance_min_m);
+  const double height =
+      options.camera_height_min_m +
+      unit(camera_rng) * (options.camera_height_max_m - options.camera_height_min_m);
+  const Eigen::Isometry3d camera_from_world = CameraFromWorldLookingAt(
+      Eigen::Vector3d(0, height, distance), Eigen::Vector3d(0, options.look_at_height_m, 0));
+  const Eigen::Isometry3d camera_from_model = camera_from_world * world_from_model;
+  const Scene scene = MakeScene(options.scene, SubSeed(options.seed, kSceneStream));
 
-    // --- writers ---
-    SequenceInfo info;
-    info.fps = options.fps;
-    info.camera = options.camera;
-    info.depth_scale = 0.001;
-    info.frames = motion.num_frames();
-    info.rgb_pattern = options.rgb ? "rgb/%06d.png" : "";
-    info.landmarks = options.landmarks ? "landmarks.json" : "";
-    SequenceWriter writer(staging.string(), info);
-    fs::create_directories(staging / "gt");
+  // --- writers ---
+  SequenceInfo info;
+  info.fps = options.fps;
+  info.camera = options.camera;
+  info.depth_scale = 0.001;
+  info.frames = motion.num_frames();
+  info.rgb_pattern = options.rgb ? "rgb/%06d.png" : "";
+  info.landmarks = options.landmarks ? "landmarks.json" : "";
+  SequenceWriter writer(staging.string(), info);
+  fs::create_directories(staging / "gt");
 
-    TrackerSimOptions tracker_options = options.tracker;
-    tracker_options.seed = SubSeed(options.seed, kTrackerStream);
-    TrackerSimulator tracker(TrackerJointNames(), tracker_options);
-    LandmarksFile landmarks;
-    landmarks.joints = TrackerJointNames();
+  TrackerSimOptions tracker_options = options.tracker;
+  tracker_options.seed = SubSeed(options.seed, kTrackerStream);
+  TrackerSimulator tracker(TrackerJointNames(), tracker_options);
+  LandmarksFile landmarks;
+  landmarks.joints = TrackerJointNames();
 
-    KinectNoiseOptions kinect_options = options.kinect;
-    if (!options.noise) {
-      kinect_options.edge_bleeding = kinect_options.lateral_noise = kinect_options.axial_noise =
-          false;
-      kinect_options.quantization = kinect_options.grazing_dropout =
-          kinect_options.projector_shadows = false;
-      kinect_options.range_limits = kinect_options.random_holes = false;
-    }
-    KinectNoise kinect(kinect_options);
-
-    RasterizerOptions raster_options;
-    raster_options.render_rgb = options.rgb;
-    raster_options.render_normals = true;
-    Rasterizer rasterizer(raster_options);
-    RenderBuffers buffers;
-    Image<std::uint16_t> depth_mm;
-
-    std::vector<MeshView> views(1);
-    views[0].triangles = model.triangles;
-    views[0].world_from_mesh = world_from_model;
-    views[0].object_id = 0;
-    views[0].colour = {224, 172, 140};  // a skin tone for the shaded RGB
-    views[0].corner_uvs = model.corner_uvs;
-    scene.AppendViews(views);
-
-    nlohmann::json gt_frames = nlohmann::json::array();
-    Eigen::VectorXd posed;
-    Eigen::VectorXd joints;
-    std::vector<Eigen::Vector3d> joints_in_camera(TrackerJointNames().size());
-    const Eigen::Vector3d forward_in_model(0, 0, 1);
-    for (int f = 0; f < motion.num_frames(); ++f) {
-      skinner.SetPose(motion.poses[f]);
-      skinner.PoseVertices(posed);
-      views[0].vertices =
-          std::span<const double>(posed.data(), static_cast<std::size_t>(posed.size()));
-      rasterizer.Render(options.camera, camera_from_world, views, buffers);
-      kinect.Apply(buffers, options.camera,
-                   SubSeed(options.seed, kNoiseStream + static_cast<std::uint64_t>(f) * 16),
-                   depth_mm);
-      writer.WriteDepth(f, depth_mm);
-      if (options.rgb) writer.WriteRgb(f, buffers.rgb);
-
-      skinner.LandmarkJacobians(joints, nullptr, nullptr);
-      nlohmann::json joints_json = nlohmann::json::object();
-      for (std::size_t j = 0; j < joints_in_camera.size(); ++j) {
-        joints_in_camera[j] = camera_from_model * Eigen::Vector3d(joints.segment<3>(3 * j));
-        joints_json[TrackerJointNames()[j]] = Vec3Json(joints_in_camera[j]);
-      }
-      const Eigen::Vector3d forward_in_camera =
-          camera_from_model.linear() * skinner.bone_rotation(0) * forward_in_model;
-      const bool faces_away = FacesAwayFromCamera(forward_in_camera);
-      if (options.landmarks) {
-        LandmarksFrame frame;
-        tracker.Track(f, joints_in_camera, faces_away, frame);
-        landmarks.frames.push_back(std::move(frame));
-      }
-      const Eigen::VectorXd pose_cam =
-          PoseInCamera(motion.poses[f], camera_from_model, root_rest_head);
-      gt_frames.push_back(
-          {{"index", f},
-           {"joints_camera", joints_json},
-           {"pose", std::vector<double>(pose_cam.data(), pose_cam.data() + pose_cam.size())},
-           {"faces_away", faces_away},
-           {"landmarks_swapped", options.landmarks && tracker.swapped()}});
-      if (progress) progress(f + 1, motion.num_frames());
-    }
-    if (options.landmarks) writer.WriteLandmarks(landmarks);
-
-    // --- ground truth ---
-    BodyMeasurer measurer(model);
-    const Measurements truth = measurer.Measure(subject.shape);
-    nlohmann::json shape_json = nlohmann::json::object();
-    for (int k = 0; k < model.num_shapes(); ++k)
-      shape_json[model.blendshape_names[k]] = subject.shape[k];
-    const nlohmann::json gt = {
-        {"format", "bodies-gt/1"},
-        {"model", model_spec},
-        {"basis", model.basis_name},
-        {"subject",
-         {{"kind", options.subject.kind},
-          {"seed", options.subject_seed != 0 ? options.subject_seed : options.seed},
-          {"displacement_bumps", options.subject.bumps},
-          {"displacement_max_mm", 1000.0 * subject.displacement.cwiseAbs().maxCoeff()}}},
-        {"shape", shape_json},
-        {"measurements_cm", MeasurementsToJson(truth)},
-        {"landmarks_cm", LandmarkHeightsToJson(truth)},
-        {"motion", options.motion},
-        {"fps", options.fps},
-        {"camera",
-         {{"camera_from_world", MatrixJson(camera_from_world.matrix())},
-          {"world_from_model", MatrixJson(world_from_model.matrix())},
-          {"distance_m", distance},
-          {"height_m", height}}},
-        {"noise", NoiseJson(options)},
-        {"tracker",
-         {{"enabled", options.landmarks},
-          {"bias_min_m", tracker_options.bias_min_m},
-          {"bias_max_m", tracker_options.bias_max_m},
-          {"noise_sigma_m", tracker_options.noise_sigma_m},
-          {"dropout_probability", tracker_options.dropout_probability},
-          {"outlier_probability", tracker_options.outlier_probability},
-          {"swap_start_probability", tracker_options.swap_start_probability}}},
-        {"frames", gt_frames}};
-    WriteFileAtomically((staging / "gt" / "gt.json").string(), gt.dump(1));
-    WriteObj((staging / "gt" / "body_rest.obj").string(), model, skinner.rest_vertices());
-
-    // --- publish ---
-    const fs::path old =
-        parent / ("." + target.filename().string() + ".old" + std::to_string(::getpid()));
-    if (fs::exists(target, ec)) fs::rename(target, old);
-    fs::rename(staging, target);
-    fs::remove_all(old, ec);
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
+  KinectNoiseOptions kinect_options = options.kinect;
+  if (!options.noise) {
+    kinect_options.edge_bleeding = kinect_options.lateral_noise = kinect_options.axial_noise =
+        false;
+    kinect_options.quantization = kinect_options.grazing_dropout =
+        kinect_options.projector_shadows = false;
+    kinect_options.range_limits = kinect_options.random_holes = false;
   }
+  KinectNoise kinect(kinect_options);
+
+  RasterizerOptions raster_options;
+  raster_options.render_rgb = options.rgb;
+  raster_options.render_normals = true;
+  Rasterizer rasterizer(raster_options);
+  RenderBuffers buffers;
+  Image<std::uint16_t> depth_mm;
+
+  std::vector<MeshView> views(1);
+  views[0].triangles = model.triangles;
+  views[0].world_from_mesh = world_from_model;
+  views[0].object_id = 0;
+  views[0].colour = {224, 172, 140};  // a skin tone for the shaded RGB
+  views[0].corner_uvs = model.corner_uvs;
+  scene.AppendViews(views);
+
+  nlohmann::json gt_frames = nlohmann::json::array();
+  Eigen::VectorXd posed;
+  Eigen::VectorXd joints;
+  std::vector<Eigen::Vector3d> joints_in_camera(TrackerJointNames().size());
+  const Eigen::Vector3d forward_in_model(0, 0, 1);
+  for (int f = 0; f < motion.num_frames(); ++f) {
+    skinner.SetPose(motion.poses[f]);
+    skinner.PoseVertices(posed);
+    views[0].vertices =
+        std::span<const double>(posed.data(), static_cast<std::size_t>(posed.size()));
+    rasterizer.Render(options.camera, camera_from_world, views, buffers);
+    kinect.Apply(buffers, options.camera,
+                 SubSeed(options.seed, kNoiseStream + static_cast<std::uint64_t>(f) * 16),
+                 depth_mm);
+    writer.WriteDepth(f, depth_mm);
+    if (options.rgb) writer.WriteRgb(f, buffers.rgb);
+
+    skinner.LandmarkJacobians(joints, nullptr, nullptr);
+    nlohmann::json joints_json = nlohmann::json::object();
+    for (std::size_t j = 0; j < joints_in_camera.size(); ++j) {
+      joints_in_camera[j] = camera_from_model * Eigen::Vector3d(joints.segment<3>(3 * j));
+      joints_json[TrackerJointNames()[j]] = Vec3Json(joints_in_camera[j]);
+    }
+    const Eigen::Vector3d forward_in_camera =
+        camera_from_model.linear() * skinner.bone_rotation(0) * forward_in_model;
+    const bool faces_away = FacesAwayFromCamera(forward_in_camera);
+    if (options.landmarks) {
+      LandmarksFrame frame;
+      tracker.Track(f, joints_in_camera, faces_away, frame);
+      landmarks.frames.push_back(std::move(frame));
+    }
+    const Eigen::VectorXd pose_cam =
+        PoseInCamera(motion.poses[f], camera_from_model, root_rest_head);
+    gt_frames.push_back(
+        {{"index", f},
+         {"joints_camera", joints_json},
+         {"pose", std::vector<double>(pose_cam.data(), pose_cam.data() + pose_cam.size())},
+         {"faces_away", faces_away},
+         {"landmarks_swapped", options.landmarks && tracker.swapped()}});
+    if (progress) progress(f + 1, motion.num_frames());
+  }
+  if (options.landmarks) writer.WriteLandmarks(landmarks);
+
+  // --- ground truth ---
+  BodyMeasurer measurer(model);
+  const Measurements truth = measurer.Measure(subject.shape);
+  nlohmann::json shape_json = nlohmann::json::object();
+  for (int k = 0; k < model.num_shapes(); ++k)
+    shape_json[model.blendshape_names[k]] = subject.shape[k];
+  const nlohmann::json gt = {
+      {"format", "bodies-gt/1"},
+      {"model", model_spec},
+      {"basis", model.basis_name},
+      {"subject",
+       {{"kind", options.subject.kind},
+        {"seed", options.subject_seed != 0 ? options.subject_seed : options.seed},
+        {"displacement_bumps", options.subject.bumps},
+        {"displacement_max_mm", 1000.0 * subject.displacement.cwiseAbs().maxCoeff()}}},
+      {"shape", shape_json},
+      {"measurements_cm", MeasurementsToJson(truth)},
+      {"landmarks_cm", LandmarkHeightsToJson(truth)},
+      {"motion", options.motion},
+      {"fps", options.fps},
+      {"camera",
+       {{"camera_from_world", MatrixJson(camera_from_world.matrix())},
+        {"world_from_model", MatrixJson(world_from_model.matrix())},
+        {"distance_m", distance},
+        {"height_m", height}}},
+      {"noise", NoiseJson(options)},
+      {"tracker",
+       {{"enabled", options.landmarks},
+        {"bias_min_m", tracker_options.bias_min_m},
+        {"bias_max_m", tracker_options.bias_max_m},
+        {"noise_sigma_m", tracker_options.noise_sigma_m},
+        {"dropout_probability", tracker_options.dropout_probability},
+        {"outlier_probability", tracker_options.outlier_probability},
+        {"swap_start_probability", tracker_options.swap_start_probability}}},
+      {"frames", gt_frames}};
+  WriteFileAtomically((staging / "gt" / "gt.json").string(), gt.dump(1));
+  WriteObj((staging / "gt" / "body_rest.obj").string(), model, skinner.rest_vertices());
+
+  output.Publish();
 }
 
 }  // namespace bodies
