@@ -161,7 +161,8 @@ FitReport RunFit(const FitRequest& request) {
 
   if (!overlay_frames.empty()) fs::create_directories(staging / "overlays");
   // Offline, a later pass's overlay of a frame replaces the earlier pass's.
-  options.on_frame = [&](int pass, int frame, const Tracker& tracker) {
+  options.on_frame = [&](int pass, const FitFrame& fitted, const Tracker& tracker) {
+    const int frame = fitted.index;
     if (request.progress) bar.Update(pass * count + frame + 1);
     if (std::find(overlay_frames.begin(), overlay_frames.end(), frame) == overlay_frames.end())
       return;

@@ -211,7 +211,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       result.solve_ms += s.solve_ms;
       result.track_ms += s.total_ms;
       ++result.frames_processed;
-      if (options.on_frame) options.on_frame(pass, f, tracker);
+      if (options.on_frame) options.on_frame(pass, frame, tracker);
     }
     result.passes = pass + 1;
     if (!offline) break;

@@ -60,7 +60,7 @@ struct FitSessionOptions {
   // Track only (no modelling, no skeleton scaling) with this shape when set (S weights).
   std::optional<Eigen::VectorXd> fixed_shape;
   // Called after every tracked frame, with the tracker still holding that frame's data.
-  std::function<void(int pass, int frame, const Tracker& tracker)> on_frame;
+  std::function<void(int pass, const FitFrame& frame, const Tracker& tracker)> on_frame;
 };
 
 FitResult FitSequence(const BodyModel& model, SequenceReader& reader,

@@ -1,12 +1,12 @@
 #include "pipeline/session.h"
 
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "pipeline/fit_session.h"
 
 namespace bodies {
 namespace {
@@ -72,29 +72,21 @@ void TrackSequence(const BodyModel& model, const Eigen::VectorXd& shape, Sequenc
                    const TrackingSessionOptions& options,
                    const std::function<void(const TrackedFrame&)>& on_frame,
                    const PosePrior* prior) {
-  Tracker tracker(model, shape, options.tracker, prior);
-  const SequenceInfo& info = reader.info();
-  const bool landmarks = options.use_landmarks && info.has_landmarks();
-  Image<std::uint16_t> depth;
-  TrackedFrame frame;
-  frame.joints_camera.resize(model.landmarks.size());
-  Eigen::VectorXd joints;
-  const int count = options.max_frames > 0 ? std::min(options.max_frames, reader.num_frames())
-                                           : reader.num_frames();
-  for (int f = 0; f < count; ++f) {
-    reader.ReadDepth(f, depth);
-    const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
-    FeatureObservations features;
-    if (landmarks) features = FeaturesOfFrame(model, reader.landmarks(), f);
-    const FeatureObservations* observed = landmarks ? &features : nullptr;
-    frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera, observed, source);
-    frame.index = f;
-    frame.summary = tracker.summary();
-    tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
-    for (std::size_t j = 0; j < frame.joints_camera.size(); ++j)
-      frame.joints_camera[j] = joints.segment<3>(3 * static_cast<int>(j));
-    on_frame(frame);
-  }
+  // The fit session with the shape held fixed (no modelling, no skeleton scaling).
+  FitSessionOptions fit;
+  fit.settings.tracker = options.tracker;
+  fit.use_landmarks = options.use_landmarks;
+  fit.max_frames = options.max_frames;
+  fit.fixed_shape = shape.size() > 0 ? shape : Eigen::VectorXd::Zero(model.num_shapes());
+  TrackedFrame tracked;
+  fit.on_frame = [&](int, const FitFrame& frame, const Tracker&) {
+    tracked.index = frame.index;
+    tracked.pose = frame.pose;
+    tracked.joints_camera = frame.joints_camera;
+    tracked.summary = frame.summary;
+    on_frame(tracked);
+  };
+  FitSequence(model, reader, fit, prior);
 }
 
 }  // namespace bodies
