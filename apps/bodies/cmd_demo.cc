@@ -18,7 +18,6 @@
 #include "model/gltf_export.h"
 #include "model/model_spec.h"
 #include "pipeline/evaluation.h"
-#include "pipeline/session.h"
 #include "sim/simulator.h"
 
 namespace bodies::app {
