@@ -26,3 +26,8 @@ add_executable(track_table2 track_table2.cc)
 target_link_libraries(track_table2 PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(track_table2 PRIVATE BODIES_DEFAULT_SHARED_DIR="${BODIES_SHARED_DIR}")
 bodies_set_warnings(track_table2)
+
+# Not a Google Benchmark: the measurement bias of each modelling term at near-true poses.
+add_executable(shape_bias shape_bias.cc)
+target_link_libraries(shape_bias PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+bodies_set_warnings(shape_bias)

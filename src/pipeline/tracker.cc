@@ -469,6 +469,20 @@ Eigen::VectorXd Tracker::TurnedPose(const Eigen::VectorXd& pose, const Eigen::Ve
   return turned;
 }
 
+void Tracker::SaveAttempt(Attempt& attempt) const {
+  attempt.mask = mask_;
+  attempt.depth_contour.assign(depth_contour_.begin(), depth_contour_.end());
+  attempt.surface_matches.assign(surface_matches_.begin(), surface_matches_.end());
+  attempt.contour_matches.assign(contour_matches_.begin(), contour_matches_.end());
+}
+
+void Tracker::RestoreAttempt(const Attempt& attempt) {
+  mask_ = attempt.mask;
+  depth_contour_.assign(attempt.depth_contour.begin(), attempt.depth_contour.end());
+  surface_matches_.assign(attempt.surface_matches.begin(), attempt.surface_matches.end());
+  contour_matches_.assign(attempt.contour_matches.begin(), attempt.contour_matches.end());
+}
+
 Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double depth_scale,
                                    const PinholeCamera& camera, const FeatureObservations* features,
                                    const std::string& source) {
@@ -522,6 +536,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     }
     TrackerSummary best_summary = failed;
     double best_score = failed.discrepancy_m;
+    SaveAttempt(best_attempt_);
     double extra_ms = 0;
     for (std::size_t h = 0; h < starts.size(); ++h) {
       const bool mirrored = features && h + 1 == starts.size();
@@ -534,8 +549,10 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
         best_score = score;
         best_summary = summary_;
         pose = candidate;
+        SaveAttempt(best_attempt_);
       }
     }
+    RestoreAttempt(best_attempt_);
     summary_ = best_summary;
     summary_.total_ms = frame_ms + extra_ms;
     summary_.recovery_attempted = true;

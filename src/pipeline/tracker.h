@@ -282,6 +282,17 @@ class Tracker {
   std::vector<Eigen::Vector3f> candidate_normals_;
   std::vector<SurfaceCorrespondence> surface_matches_;
   std::vector<ContourCorrespondence> contour_matches_;
+  // What a recovery keeps of its best attempt, so that the accessors above describe the pose
+  // TrackNext returns and not the last hypothesis tried (the shape fit reads them).
+  struct Attempt {
+    Image<std::uint8_t> mask;
+    std::vector<ContourPixel> depth_contour;
+    std::vector<SurfaceCorrespondence> surface_matches;
+    std::vector<ContourCorrespondence> contour_matches;
+  };
+  void SaveAttempt(Attempt& attempt) const;
+  void RestoreAttempt(const Attempt& attempt);
+  Attempt best_attempt_;
   Eigen::VectorXd landmarks_;
   FeatureObservations gated_features_;
   std::vector<int> mirror_;  // per landmark, its left/right counterpart, or -1

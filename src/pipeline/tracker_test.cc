@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -162,7 +163,11 @@ TEST(Tracker, UndoesLeftRightSwappedLandmarks) {
 
 // Tracks frames 0..7 from depth alone, then continues frame 8 from a contorted pose (every joint
 // angle 0.5 rad off the good one, alternating signs) and returns the joint error of frame 8.
-double ErrorAfterContortion(const TrackerOptions& options, TrackerSummary* summary) {
+// *far_fraction: the fraction of the surface matches the tracker hands out whose point-to-plane
+// distance at the pose it returned exceeds 3 cm (3 sigma of the sensor noise at this range):
+// near zero only when the matches belong to that pose.
+double ErrorAfterContortion(const TrackerOptions& options, TrackerSummary* summary,
+                            double* far_fraction = nullptr) {
   const BodyModel& model = DefaultBodyModel();
   SequenceReader reader(SmallSequence());
   const SequenceInfo& info = reader.info();
@@ -178,12 +183,23 @@ double ErrorAfterContortion(const TrackerOptions& options, TrackerSummary* summa
   reader.ReadDepth(8, depth);
   tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
   *summary = tracker.summary();
+  if (far_fraction) {
+    Eigen::VectorXd posed;
+    tracker.skinner().PoseVertices(posed);
+    int far = 0;
+    for (const SurfaceCorrespondence& c : tracker.surface_matches())
+      far += std::abs(c.normal_in_camera.dot(posed.segment<3>(3 * c.vertex) - c.point_in_camera)) >
+             0.03;
+    const std::size_t n = tracker.surface_matches().size();
+    *far_fraction = n > 0 ? far / static_cast<double>(n) : 1.0;
+  }
   return FrameJointError(tracker, 8);
 }
 
 TEST(Tracker, DetectsALostPoseAndRecoversFromTheRestPoseHypothesis) {
   TrackerSummary with;
-  const double recovered = ErrorAfterContortion(TrackerOptions{}, &with);
+  double far = 0;
+  const double recovered = ErrorAfterContortion(TrackerOptions{}, &with, &far);
   TrackerOptions no_recovery;
   no_recovery.max_discrepancy_m = 1e3;
   no_recovery.failure_discrepancy_ratio = 1e3;
@@ -198,6 +214,10 @@ TEST(Tracker, DetectsALostPoseAndRecoversFromTheRestPoseHypothesis) {
   EXPECT_FALSE(without.recovery_attempted);
   EXPECT_LT(recovered, 0.03);
   EXPECT_GT(stuck, recovered + 0.02);
+  // The correspondences the shape fit reads are those of the kept hypothesis, not of the last
+  // one tried.
+  std::printf("surface matches over 3 cm off the kept pose: %.1f %%\n", 100 * far);
+  EXPECT_LT(far, 0.05);  // 2.7 % now; 8.8 % with the last hypothesis's matches
 }
 
 TEST(Tracker, RejectsInvalidOptions) {

@@ -1,0 +1,127 @@
+// Where the shape fit's measurement bias comes from: tracks a simulated sequence with the TRUE
+// shape held fixed (so the poses are as good as tracking gets), feeds every frame's surface and
+// contour correspondences into three Modelers (surface only, contour only, both; gamma = 1), and
+// solves each from the true shape and from the mean shape. A term whose minimiser moves the
+// girths away from the truth at near-true poses is biased.
+//
+// Usage: shape_bias SEQ --model SPEC [--basis NAME] [--reg W] [--contour-weight W] [--frames N]
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/sequence.h"
+#include "measure/measurements.h"
+#include "model/model_spec.h"
+#include "pipeline/fit_session.h"
+#include "pipeline/modeler.h"
+#include "pipeline/session.h"
+
+int main(int argc, char** argv) {
+  CLI::App app("Measurement bias of each modelling term at near-true poses");
+  std::string sequence, spec = "default", basis;
+  double reg = 1e-4, contour_weight = -1;
+  int frames = 0;
+  app.add_option("sequence", sequence)->required();
+  app.add_option("--model", spec);
+  app.add_option("--basis", basis);
+  app.add_option("--reg", reg);
+  app.add_option("--contour-weight", contour_weight);
+  app.add_option("--frames", frames);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    using namespace bodies;
+    const BodyModel model = LoadModel(spec, basis);
+    const Eigen::VectorXd truth = ShapeFromGroundTruth(model, sequence);
+    SequenceReader reader(sequence);
+    FitSessionOptions options;
+    options.fixed_shape = truth;
+    options.max_frames = frames;
+    ModelerOptions modeler_options = options.settings.modeler;
+    modeler_options.accumulation.temporal_decay = 1.0;
+    modeler_options.solver.regularization_weight = reg;
+    if (contour_weight >= 0) modeler_options.contour_weight = contour_weight;
+    const char* names[] = {"surface", "contour", "both"};
+    std::vector<Modeler> modelers;
+    for (int m = 0; m < 3; ++m) modelers.emplace_back(model, modeler_options);
+    for (Modeler& m : modelers) m.SetShape(truth);
+    std::vector<Eigen::VectorXd> gradients;  // surface-only J^T r of each frame at the truth
+    std::vector<double> discrepancies;
+    Eigen::VectorXd posed;
+    options.on_frame = [&](int, const FitFrame& frame, const Tracker& tracker) {
+      const std::span<const SurfaceCorrespondence> surface = tracker.surface_matches();
+      const std::span<const ContourCorrespondence> contour = tracker.contour_matches();
+      modelers[0].AddFrame(tracker.skinner(), surface, {}, tracker.camera());
+      modelers[1].AddFrame(tracker.skinner(), {}, contour, tracker.camera());
+      modelers[2].AddFrame(tracker.skinner(), surface, contour, tracker.camera());
+      if (frame.index % 15 == 0) {
+        // Signed point-to-plane residuals n^T (v - x) at the true shape, by the angle between
+        // the scan normal and the viewing ray: a bias shows as a mean away from zero.
+        tracker.skinner().PoseVertices(posed);
+        double sum[4] = {0, 0, 0, 0}, weight[4] = {0, 0, 0, 0};
+        for (const SurfaceCorrespondence& c : surface) {
+          const Eigen::Vector3d v = posed.segment<3>(3 * c.vertex);
+          const double r = c.normal_in_camera.dot(v - c.point_in_camera);
+          const double cosine = std::abs(c.normal_in_camera.dot(c.point_in_camera.normalized()));
+          const int bin = cosine > 0.9 ? 0 : cosine > 0.7 ? 1 : cosine > 0.4 ? 2 : 3;
+          sum[bin] += c.weight * r;
+          weight[bin] += c.weight;
+        }
+        std::fprintf(stderr,
+                     "frame %3d surface %4zu contour %4zu  mean residual mm by cos:", frame.index,
+                     surface.size(), contour.size());
+        for (int b = 0; b < 4; ++b)
+          std::fprintf(stderr, " %+.2f (%.0f)", weight[b] > 0 ? 1000 * sum[b] / weight[b] : 0.0,
+                       weight[b]);
+        std::fprintf(stderr, "\n");
+      }
+      gradients.push_back(modelers[0].last_frame().Jtr);
+      discrepancies.push_back(tracker.summary().discrepancy_m);
+    };
+    FitSequence(model, reader, options);
+    const nlohmann::json true_cm = MeasurementsToJson(MeasureBody(model, truth));
+    std::printf("%-16s", "term/start");
+    for (const auto& [key, value] : true_cm.items()) std::printf(" %9s", key.c_str());
+    std::printf("\n%-16s", "truth");
+    for (const auto& [key, value] : true_cm.items()) std::printf(" %9.2f", value.get<double>());
+    std::printf("\n");
+    for (int m = 0; m < 3; ++m) {
+      for (int start = 0; start < 2; ++start) {
+        modelers[m].SetShape(start == 0 ? truth : Eigen::VectorXd::Zero(model.num_shapes()));
+        const Eigen::VectorXd shape = modelers[m].Solve();
+        const nlohmann::json cm = MeasurementsToJson(MeasureBody(model, shape));
+        std::printf("%-8s %-7s", names[m], start == 0 ? "truth" : "mean");
+        for (const auto& [key, value] : cm.items())
+          std::printf(" %+9.2f", value.get<double>() - true_cm[key].get<double>());
+        std::printf("\n");
+        if (m == 0 && start == 0) {
+          // Which frames push the surface-only solution away from the truth: each frame's
+          // gradient along the solution's direction, summed over 30-frame bins.
+          const Eigen::VectorXd direction = shape - truth;
+          std::vector<double> bins((gradients.size() + 29) / 30, 0.0);
+          for (std::size_t f = 0; f < gradients.size(); ++f)
+            bins[f / 30] += -gradients[f].dot(direction);
+          std::printf("  push per 30 frames:");
+          for (double b : bins) std::printf(" %.3g", b);
+          std::printf("\n  discrepancy per 30 frames (mm):");
+          for (std::size_t b = 0; b < bins.size(); ++b) {
+            double sum = 0;
+            int n = 0;
+            for (std::size_t f = 30 * b; f < std::min(discrepancies.size(), 30 * b + 30); ++f, ++n)
+              sum += discrepancies[f];
+            std::printf(" %.1f", 1000 * sum / n);
+          }
+          std::printf("\n");
+        }
+      }
+    }
+  } catch (const bodies::InputError& e) {
+    std::fprintf(stderr, "shape_bias: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
