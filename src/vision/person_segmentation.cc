@@ -28,6 +28,9 @@ void SegmentationOptions::Check() const {
   if (!(floor_distance_m >= 0.0f && seed_depth_tolerance_m > 0.0f)) {
     ThrowInputError("segmentation options", "floor_distance_m >= 0 and seed_depth_tolerance_m > 0");
   }
+  if (!(bridge_gap_px >= 0 && bridge_depth_m >= 0.0f)) {
+    ThrowInputError("segmentation options", "bridge_gap_px and bridge_depth_m must be >= 0");
+  }
   if (!(min_person_height_m > 0.0f && max_person_height_m > min_person_height_m &&
         max_person_width_m > 0.0f && min_person_pixels > 0)) {
     ThrowInputError("segmentation options", "person size limits must be positive and ordered");
@@ -76,17 +79,36 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
     const int y = index / width;
     const float z = depth[index];
     const float threshold = ContinuityThreshold(options_, z);
-    const auto visit = [&](std::int32_t neighbour) {
+    const auto accept = [&](std::int32_t neighbour, float max_jump) {
       if (labels[neighbour] != 0 || eligible[neighbour] == 0) return;
-      if (std::abs(depth[neighbour] - z) > threshold) return;
+      if (std::abs(depth[neighbour] - z) > max_jump) return;
       if (!InsideBox(cloud[neighbour], box_min, box_max)) return;
       labels[neighbour] = label;
       queue_.push_back(neighbour);
     };
-    if (x > 0) visit(index - 1);
-    if (x + 1 < width) visit(index + 1);
-    if (y > 0) visit(index - width);
-    if (y + 1 < height) visit(index + width);
+    // Steps from the pixel in one direction (steps pixels available): the neighbour, or across
+    // a strip of missing data to the first pixel with data.
+    const auto visit = [&](std::int32_t step, int steps) {
+      if (steps <= 0) return;
+      std::int32_t neighbour = index + step;
+      if (depth[neighbour] > 0.0f || options_.bridge_gap_px == 0) {
+        accept(neighbour, threshold);
+        return;
+      }
+      const int reach = std::min(steps, options_.bridge_gap_px + 1);
+      for (int k = 2; k <= reach; ++k) {
+        neighbour += step;
+        if (depth[neighbour] > 0.0f) {
+          // Only to a farther surface: a part reaching out from behind a nearer one.
+          if (depth[neighbour] > z) accept(neighbour, options_.bridge_depth_m);
+          return;
+        }
+      }
+    };
+    visit(-1, x);
+    visit(1, width - 1 - x);
+    visit(-width, y);
+    visit(width, height - 1 - y);
   }
   const int count = static_cast<int>(queue_.size());
   queue_.clear();

@@ -30,6 +30,15 @@ struct SegmentationOptions {
   // A seed is used only when the measured depth at its pixel is within this of the seed's z
   // (a projected vertex that lands on the background must not seed the background).
   float seed_depth_tolerance_m = 0.15f;
+  // Growth crosses a gap of at most bridge_gap_px pixels WITHOUT data (a projector shadow, a
+  // grazing dropout, the strip where a nearer part hides a farther one) along a row or column
+  // when the pixel beyond it is farther, by at most bridge_depth_m: an arm raised behind the torso
+  // reaches out from behind it across such a strip, 0.3-0.5 m farther than the torso's edge.
+  // Only missing data is crossed, never measured background, and never towards a nearer
+  // surface (a hand in front of the chest, ringed by its shadow, stays out: the tracker cannot
+  // tell which way a foreshortened arm points and was pulled 1 m off by it); 0 disables.
+  int bridge_gap_px = 16;
+  float bridge_depth_m = 0.6f;
   // Growth stays inside the seeds' 3D bounding box grown by this margin; <= 0 disables the box.
   float seed_box_margin_m = 0.3f;
   // Seedless initialisation: a standing person's blob.

@@ -152,6 +152,60 @@ TEST(PersonSegmentation, TheSeedBoxBoundsGrowthIntoConnectedSurfaces) {
   EXPECT_GT(inside, 10000);
 }
 
+// A hand-made 160 x 120 depth map (mm): background wall at 4 m, a torso block at 2.5 m in
+// columns 60-89, and three patches each beyond a 6 px strip with no data: an arm 0.35 m behind
+// the torso (columns 96-119, rows 20-34: it reaches out from behind the torso), a hand 0.4 m in
+// front of it (columns 40-53, rows 50-59) and, past the arm, a strip and then the wall again.
+TEST(PersonSegmentation, BridgesMissingDataOnlyTowardsAFartherPartNearInDepth) {
+  constexpr int kWidth = 160, kHeight = 120;
+  Image<std::uint16_t> depth(kWidth, kHeight, 4000);
+  for (int y = 10; y < 110; ++y)
+    for (int x = 60; x < 90; ++x) depth(x, y) = 2500;
+  for (int y = 20; y < 35; ++y) {
+    for (int x = 90; x < 96; ++x) depth(x, y) = 0;      // the strip hiding the shoulder
+    for (int x = 96; x < 120; ++x) depth(x, y) = 2850;  // the arm behind
+    for (int x = 120; x < 126; ++x) depth(x, y) = 0;    // its shadow on the wall
+  }
+  for (int y = 50; y < 60; ++y) {
+    for (int x = 40; x < 54; ++x) depth(x, y) = 2100;  // a hand in front
+    for (int x = 54; x < 60; ++x) depth(x, y) = 0;
+  }
+  PinholeCamera camera;
+  camera.width = kWidth;
+  camera.height = kHeight;
+  camera.fx = camera.fy = 145;
+  camera.cx = 79.5;
+  camera.cy = 59.5;
+  OrganizedPoints points;
+  points.Compute(depth, 0.001, camera);
+  const Eigen::Vector3f seed = points.points()(75, 60);
+  const auto in_mask = [](const Image<std::uint8_t>& mask, int x, int y) {
+    return mask(x, y) != 0;
+  };
+
+  SegmentationOptions options;
+  options.seed_box_margin_m = 0;  // no box: only continuity decides
+  PersonSegmenter bridging(options);
+  Image<std::uint8_t> mask;
+  bridging.SegmentFromSeeds(points, nullptr, std::span<const Eigen::Vector3f>(&seed, 1), &mask);
+  EXPECT_TRUE(in_mask(mask, 75, 60));
+  EXPECT_TRUE(in_mask(mask, 110, 27)) << "the arm behind the torso";
+  EXPECT_FALSE(in_mask(mask, 45, 55)) << "the hand in front, towards a nearer surface";
+  EXPECT_FALSE(in_mask(mask, 130, 27)) << "the wall, 1.15 m behind the arm";
+  EXPECT_FALSE(in_mask(mask, 92, 27)) << "no data";
+
+  options.bridge_gap_px = 0;
+  PersonSegmenter strict(options);
+  strict.SegmentFromSeeds(points, nullptr, std::span<const Eigen::Vector3f>(&seed, 1), &mask);
+  EXPECT_TRUE(in_mask(mask, 75, 60));
+  EXPECT_FALSE(in_mask(mask, 110, 27));
+
+  options.bridge_gap_px = 4;  // narrower than the strip
+  PersonSegmenter short_reach(options);
+  short_reach.SegmentFromSeeds(points, nullptr, std::span<const Eigen::Vector3f>(&seed, 1), &mask);
+  EXPECT_FALSE(in_mask(mask, 110, 27));
+}
+
 TEST(PersonSegmentation, WithoutSeedsFindsTheStandingPersonAmongFurniture) {
   const Room room = MakeRoom(true);
   const Frame frame = RenderRoom(room);
