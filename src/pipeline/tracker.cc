@@ -64,6 +64,7 @@ void TrackerOptions::Check() const {
   require(contour_robust_scale_px > 0 && surface_robust_scale_m > 0, "robust scales must be > 0");
   require(discrepancy_truncation_m > 0, "discrepancy_truncation_m must be > 0");
   require(border_margin_px >= 0, "border_margin_px must be >= 0");
+  require(floor_contour_margin_m >= 0, "floor_contour_margin_m must be >= 0");
   for (const double yaw : recovery_yaw_offsets_rad)
     require(std::isfinite(yaw), "recovery_yaw_offsets_rad must be finite");
 }
@@ -334,8 +335,12 @@ void Tracker::FindContourCorrespondences() {
   const float margin = static_cast<float>(options_.border_margin_px);
   const float right = static_cast<float>(render_.triangle_id.width() - 1) - margin;
   const float bottom = static_cast<float>(render_.triangle_id.height() - 1) - margin;
+  const bool near_floor_check = floor_.found() && options_.floor_contour_margin_m > 0;
   for (const SilhouetteVertex& s : silhouette_) {
     if (s.pixel.x() < margin || s.pixel.y() < margin || s.pixel.x() > right || s.pixel.y() > bottom)
+      continue;
+    if (near_floor_check && floor_.HeightOf(posed_.segment<3>(3 * s.vertex).cast<float>()) <
+                                options_.floor_contour_margin_m)
       continue;
     const int px = static_cast<int>(std::lround(s.pixel.x()));
     const int py = static_cast<int>(std::lround(s.pixel.y()));

@@ -112,6 +112,11 @@ struct TrackerOptions {
   // Silhouette vertices this close to the image border are not matched to the depth contour:
   // where the body leaves the image the render's edge is the border, not the person's outline.
   int border_margin_px = 4;
+  // Silhouette vertices lower than this above the floor plane get no contour or free-space
+  // match: segmentation removes the floor's noise band (SegmentationOptions::floor_distance_m),
+  // so the person's outline there is the cut, not the body, and matching the soles to it pulls
+  // the feet up (MakeHuman fits came out up to 5 cm short). 0 disables.
+  double floor_contour_margin_m = 0.08;
   NormalOptions normals;
   // The seedless start must accept a person in the model's rest A-pose: the default model's
   // fingertips span about 1.3 m, beyond SegmentationOptions' 1.2 m width limit.
