@@ -51,19 +51,23 @@ struct FitOptions {
 
 struct FitSettings {
   TrackerOptions tracker;
-  // The fit's modelling defaults, from the default-model turn of seed 7 (300 frames, Kinect v1
-  // noise; errors of chest / waist / hips / thigh / upper arm / height in cm):
-  //  - gamma3 = 0.003 (L1): 0 left the near-opposite incr/decr blendshape pairs of the default
-  //    model both at 1 (an ill-posed A) and the girths 3-6 cm off; 0.003 keeps 3 tags.
-  //  - contour weight 0.5e-5 per px^2 (a quarter of the tracker's): the Kinect's depth edges lose
-  //    a pixel or two at grazing angles, so the depth contour sits inside the true outline and a
-  //    full contour weight shrinks every girth (-2.2 / -4.9 / -2.1 / -1.1 / -1.4 / -1.5); without
-  //    the contour the height is free (+3.5); at a quarter: -1.1 / -5.2 / -0.5 / -0.6 / -1.9 /
-  //    +1.4.
+  // The fit's modelling defaults (errors of chest / waist / hips / thigh / upper arm / height in
+  // cm on the MakeHuman macro+measure turns of subjects 12 and 11, 300 frames, Kinect v1 noise,
+  // six non-blendshape bumps; online, landmarks):
+  //  - gamma3 = 0.003 (L1): 0 left near-opposite incr/decr blendshape pairs both high (an
+  //    ill-posed A); 0.003 keeps a handful of tags and, at near-true poses (bench/shape_bias),
+  //    moves no measurement by more than 1 cm.
+  //  - contour weight 1e-4 per px^2 (five times the tracker's): the surface term cannot see
+  //    where the body's outline is (every correspondence is a model vertex projected onto the
+  //    data, so data outside a too-thin model is never matched) and only the contour widens it.
+  //    At the tracker's weight / 5 (the old default, 5e-6): -1.2 / -3.5 / -9.0 / -3.4 / -1.6 /
+  //    0.0 and -4.1 / -4.0 / +1.7 / +1.8 / -0.2 / -2.7; at 1e-4, with the soles kept off the
+  //    floor cut (TrackerOptions::floor_contour_margin_m): -1.0 / -3.7 / -3.0 / -1.6 / +1.6 / -0.3
+  //    and -1.4 / -0.7 / +1.9 / +1.3 / +3.4 / -1.8.
   ModelerOptions modeler = [] {
     ModelerOptions o;
     o.solver.regularization_weight = 0.003;
-    o.contour_weight = 0.5e-5;
+    o.contour_weight = 1e-4;
     return o;
   }();
   FitOptions fit;

@@ -29,6 +29,8 @@ void ModelerOptions::Check() const {
   if (!FiniteNonNegative(surface_weight) || !FiniteNonNegative(contour_weight)) {
     ThrowInputError("ModelerOptions", "surface_weight and contour_weight must be finite and >= 0");
   }
+  if (!std::isfinite(pose_damping))
+    ThrowInputError("ModelerOptions", "pose_damping must be finite");
   if (!(std::isfinite(min_depth_m) && min_depth_m > 0)) {
     ThrowInputError("ModelerOptions", "min_depth_m must be finite and > 0");
   }
@@ -94,15 +96,17 @@ bool Modeler::GatherRows(std::span<const SurfaceCorrespondence> surface,
 void Modeler::LinearizeChunk(const Skinner& skinner, std::size_t c) {
   Chunk& chunk = chunks_[c];
   const int ns = model_.num_shapes();
+  // Columns: [pose (np, only when the pose is eliminated), shape (ns)].
+  const int np = options_.pose_damping > 0 ? model_.pose_size() : 0;
   const std::size_t first = c * kChunkRows;
   skinner.VertexJacobians(std::span<const int>(vertices_.data() + first, kChunkRows),
-                          chunk.positions, nullptr, &chunk.d_shape);
+                          chunk.positions, np > 0 ? &chunk.d_pose : nullptr, &chunk.d_shape);
   if (chunk.residuals.size() != static_cast<Eigen::Index>(kChunkRows)) {
     chunk.residuals.resize(kChunkRows);
   }
   if (chunk.jacobian.rows() != static_cast<Eigen::Index>(kChunkRows) ||
-      chunk.jacobian.cols() != ns) {
-    chunk.jacobian.resize(kChunkRows, ns);
+      chunk.jacobian.cols() != np + ns) {
+    chunk.jacobian.resize(kChunkRows, np + ns);
   }
   const std::size_t num_surface = static_cast<std::size_t>(num_surface_rows_);
   const std::size_t num_rows = num_surface + static_cast<std::size_t>(num_contour_rows_);
@@ -114,7 +118,10 @@ void Modeler::LinearizeChunk(const Skinner& skinner, std::size_t c) {
       // Eq. 2: sqrt(gamma1 w) n^T (v(s) - x), linear in s.
       const Eigen::Vector3d& n = surface_normals_[i];
       chunk.residuals[k] = n.dot(v - surface_points_[i]);
-      chunk.jacobian.row(k).noalias() = n.transpose() * d_vertex;
+      chunk.jacobian.row(k).tail(ns).noalias() = n.transpose() * d_vertex;
+      if (np > 0)
+        chunk.jacobian.row(k).head(np).noalias() =
+            n.transpose() * chunk.d_pose.middleRows<3>(3 * k);
     } else if (i < num_rows && v.z() >= options_.min_depth_m) {
       // Eq. 3 in the image: sqrt(gamma2 w) m^T (pi(v(s)) - u), with the row m^T dpi/dv dv/ds,
       // dpi/dv = [fx/z, 0, -fx x/z^2; 0, fy/z, -fy y/z^2] (as ContourTerm).
@@ -125,14 +132,16 @@ void Modeler::LinearizeChunk(const Skinner& skinner, std::size_t c) {
       const double a = m.x() * camera_.fx * inv_z;
       const double b = m.y() * camera_.fy * inv_z;
       const Eigen::RowVector3d d_pixel(a, b, -(a * v.x() + b * v.y()) * inv_z);
-      chunk.jacobian.row(k).noalias() = d_pixel * d_vertex;
+      chunk.jacobian.row(k).tail(ns).noalias() = d_pixel * d_vertex;
+      if (np > 0)
+        chunk.jacobian.row(k).head(np).noalias() = d_pixel * chunk.d_pose.middleRows<3>(3 * k);
     } else {
       // Padding, or a contour vertex the camera cannot see.
       chunk.residuals[k] = 0;
       chunk.jacobian.row(k).setZero();
     }
   }
-  chunk.equations.Reset(ns);
+  chunk.equations.Reset(np + ns);
   const Eigen::Index used =
       static_cast<Eigen::Index>(std::min(kChunkRows, num_rows > first ? num_rows - first : 0));
   chunk.equations.AddResiduals(chunk.residuals.head(used), chunk.jacobian.topRows(used), 1.0);
@@ -155,8 +164,33 @@ bool Modeler::AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespond
     for (std::size_t c = begin; c < end; ++c) LinearizeChunk(skinner, c);
   });
   // Summed in chunk order, so the result does not depend on the thread schedule.
-  scratch_.Reset(model_.num_shapes());
-  for (std::size_t c = 0; c < num_chunks; ++c) scratch_.Add(chunks_[c].equations);
+  const int ns = model_.num_shapes();
+  scratch_.Reset(ns);
+  if (options_.pose_damping > 0) {
+    const int np = model_.pose_size();
+    joint_.Reset(np + ns);
+    for (std::size_t c = 0; c < num_chunks; ++c) joint_.Add(chunks_[c].equations);
+    // min over the pose correction d of |r0 + Jp d + Js ds|^2 + mu |d|^2:
+    //   d = -(App + mu I)^-1 (gp + Aps ds), which leaves over ds the Schur complement
+    //   Ass - Asp M Aps, gradient gs - Asp M gp and cost c - gp^T M gp, M = (App + mu I)^-1.
+    Eigen::MatrixXd pose_block = joint_.JtJ.topLeftCorner(np, np);
+    pose_block.diagonal().array() += options_.pose_damping;
+    pose_block_.compute(pose_block);
+    if (pose_block_.info() != Eigen::Success) return false;
+    pose_solve_.resize(np, ns + 1);
+    pose_solve_.leftCols(ns) = joint_.JtJ.topRightCorner(np, ns);
+    pose_solve_.col(ns) = joint_.Jtr.head(np);
+    pose_block_.solveInPlace(pose_solve_);
+    const auto shape_pose = joint_.JtJ.bottomLeftCorner(ns, np);
+    scratch_.JtJ.noalias() = joint_.JtJ.bottomRightCorner(ns, ns);
+    scratch_.JtJ.noalias() -= shape_pose * pose_solve_.leftCols(ns);
+    scratch_.JtJ = (0.5 * (scratch_.JtJ + scratch_.JtJ.transpose())).eval();
+    scratch_.Jtr = joint_.Jtr.tail(ns);
+    scratch_.Jtr.noalias() -= shape_pose * pose_solve_.col(ns);
+    scratch_.cost = joint_.cost - joint_.Jtr.head(np).dot(pose_solve_.col(ns));
+  } else {
+    for (std::size_t c = 0; c < num_chunks; ++c) scratch_.Add(chunks_[c].equations);
+  }
 
   // Eq. 12-14 in absolute form (ShapeAccumulator); rejects a non-finite linearisation.
   if (!accumulator_.AddLinearization(scratch_, skinner.shape())) return false;

@@ -16,6 +16,10 @@
 // Solve() minimises the accumulated quadratic plus gamma3 R(s) (Eq. 9, R = Eq. 15 or 16) with
 // ShapeSolver, warm-started from the current shape.
 //
+// Pose elimination (pose_damping > 0, not in the paper): the frame is linearised in the pose too,
+// and the best pose correction for each shape is eliminated before accumulation, so that a pose
+// tracked with a wrong shape does not hold the shape where it was (see ModelerOptions).
+//
 // Frames: the skinner poses vertices in the CAMERA frame (pipeline/tracker.h: camera_from_model
 // is the identity), so the surface points and normals and the contour pixels are compared with
 // its posed vertices directly.
@@ -26,6 +30,7 @@
 #include <span>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "core/camera.h"
@@ -47,6 +52,15 @@ struct ModelerOptions {
   // pixel at 2.5 m is 2.5 / 570 m = 4.4 mm, and (2.5 / 570)^2 = 1.9e-5 makes it cost what 4.4 mm
   // of point-to-plane error costs.
   double contour_weight = 1.9e-5;
+  // The frame's pose is not held exactly: each frame's constraints are linearised in the pose
+  // AND the shape, and the pose correction is eliminated (Schur complement) with a damping of
+  // pose_damping per squared metre / radian, so that the frame says what shape fits it best once
+  // the pose may adjust too. Holding the pose the tracker found with the current shape (the
+  // paper's alternation; pose_damping <= 0) keeps a body too thin or too short where it started:
+  // the tracker moves a thin body forward until its front meets the data, and at that pose
+  // the thin shape fits. 1.0 makes a metre of root motion cost what one correspondence a metre
+  // off costs: the data decide every pose parameter they see, the damping only those they miss.
+  double pose_damping = 1.0;
   // Vertices nearer the camera than this (metres) are not projected: zero contour residual and
   // row, as in ContourTerm.
   double min_depth_m = 0.05;
@@ -94,7 +108,8 @@ class Modeler {
   const ShapeQuadratic& quadratic() const { return accumulator_.quadratic(); }
   // The last accepted frame's linearisation at its skinner's shape s0, in the NormalEquations
   // convention (residuals r0 + J ds): JtJ = J^T J, Jtr = J^T r0, cost = r0^T r0, with J and r0
-  // the weighted residuals of all its correspondences (gamma1 and gamma2 included).
+  // the weighted residuals of all its correspondences (gamma1 and gamma2 included); with
+  // pose_damping > 0, the system left over s once the pose correction is eliminated.
   const NormalEquations& last_frame() const { return frame_; }
   // Summary of the last Solve() that ran.
   const ShapeSolverSummary& solve_summary() const { return summary_; }
@@ -105,6 +120,7 @@ class Modeler {
   // Jacobians, the weighted residual rows and their normal equations.
   struct Chunk {
     Eigen::VectorXd positions;
+    JacobianMatrix d_pose;
     JacobianMatrix d_shape;
     Eigen::VectorXd residuals;
     RowMajorMatrixXd jacobian;
@@ -124,6 +140,11 @@ class Modeler {
   Eigen::VectorXd shape_;
   NormalEquations frame_;
   NormalEquations scratch_;  // the frame being added, swapped into frame_ once accepted
+  // With pose_damping > 0: the frame's system over [pose, shape] before the pose is eliminated,
+  // and the factorisation of its damped pose block.
+  NormalEquations joint_;
+  Eigen::LLT<Eigen::MatrixXd> pose_block_;
+  Eigen::MatrixXd pose_solve_;  // (A_pp + mu I)^-1 [A_ps | g_p]
 
   // Rows of the current frame, structure of arrays: surface rows first, then contour rows, then
   // padding up to a whole number of chunks (vertex 0 with a zero normal: a zero row). Normals are

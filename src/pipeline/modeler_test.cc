@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <span>
@@ -163,6 +164,35 @@ std::vector<ContourCorrespondence> SideContour(const BodyModel& model, const Eig
   return out;
 }
 
+// The tracker found the pose with a wrong shape, 2 cm too near the camera. Held fixed, that pose
+// makes the fit pick a wrong shape to reach the data; with the pose correction eliminated
+// (pose_damping > 0), the frame's own data move the body back and the shape comes out right.
+TEST(Modeler, EliminatingThePoseRemovesTheBiasOfAnOffsetPose) {
+  const BodyModel model = CylinderWithBumps(4);
+  Eigen::VectorXd truth(model.num_shapes());
+  truth << 0.3, 0.7, 0.2, 0.55, 0.8, 0.4;
+  const Eigen::VectorXd pose = BentPose(model);
+  const std::vector<SurfaceCorrespondence> surface = PerfectSurface(model, pose, truth);
+  Eigen::VectorXd tracked = pose;
+  tracked.head<3>() += Eigen::Vector3d(0.004, -0.01, -0.02);
+  double errors[2];
+  for (const double damping : {0.0, 1.0}) {
+    ModelerOptions options = L2Options(1.0, 0.0);
+    options.pose_damping = damping;
+    Modeler modeler(model, options);
+    Skinner skinner(model);
+    skinner.SetPose(tracked);
+    Relinearize(modeler, skinner, surface, {}, 3);
+    errors[damping > 0] = (modeler.shape() - truth).cwiseAbs().maxCoeff();
+  }
+  std::printf("largest weight error: %.4f with the pose held, %.6f with it eliminated\n", errors[0],
+              errors[1]);
+  EXPECT_GT(errors[0], 0.05);
+  // Translation enters linearly, so one elimination is exact up to the damping's pull (mu = 1
+  // against ~3,000 unit rows).
+  EXPECT_LT(errors[1], 2e-3);
+}
+
 TEST(Modeler, ContourWidthPullsTheRadiusTowardsTheSilhouette) {
   CylinderModelOptions cylinder;
   const BodyModel model = MakeCylinderModel(cylinder);
@@ -215,13 +245,17 @@ Eigen::VectorXd Residuals(const BodyModel& model, const Eigen::VectorXd& pose,
 
 // Checks the frame's J^T J, J^T r and r^T r from AddFrame (at shape0) against a central
 // finite-difference Jacobian of Residuals() in s, and the accumulated quadratic against the
-// linearised frame at another shape.
+// linearised frame at another shape. With pose_damping > 0 the reference is built from
+// finite-difference Jacobians in the pose AND the shape: the reduced system after minimising
+// over the damped pose correction (the Schur complement), and the accumulated quadratic against
+// that minimum found by a direct least-squares solve of the stacked system.
 void ExpectLinearizationMatchesFiniteDifferences(
     const BodyModel& model, const Eigen::VectorXd& pose, const Eigen::VectorXd& shape0,
     const Eigen::VectorXd& other_shape, const std::vector<SurfaceCorrespondence>& surface,
-    const std::vector<ContourCorrespondence>& contour) {
+    const std::vector<ContourCorrespondence>& contour, double pose_damping) {
   ModelerOptions options = L2Options(1.0, 0.0);
   options.contour_weight = 1e-3;  // contour rows weigh about as much as surface rows here
+  options.pose_damping = pose_damping;
   Modeler modeler(model, options);
   Skinner skinner(model);
   skinner.SetShape(shape0);
@@ -241,16 +275,46 @@ void ExpectLinearizationMatchesFiniteDifferences(
                        Residuals(model, pose, minus, options, surface, contour)) /
                       (2 * h);
   }
+  const int np = pose_damping > 0 ? model.pose_size() : 0;
+  Eigen::MatrixXd d_pose(r0.size(), np);
+  for (int k = 0; k < np; ++k) {
+    Eigen::VectorXd plus = pose, minus = pose;
+    plus[k] += h;
+    minus[k] -= h;
+    d_pose.col(k) = (Residuals(model, plus, shape0, options, surface, contour) -
+                     Residuals(model, minus, shape0, options, surface, contour)) /
+                    (2 * h);
+  }
+  Eigen::MatrixXd jtj = jacobian.transpose() * jacobian;
+  Eigen::VectorXd jtr = jacobian.transpose() * r0;
+  double cost = r0.squaredNorm();
+  if (np > 0) {
+    Eigen::MatrixXd damped = d_pose.transpose() * d_pose;
+    damped.diagonal().array() += pose_damping;
+    const Eigen::MatrixXd inverse = damped.inverse();
+    const Eigen::MatrixXd cross = jacobian.transpose() * d_pose;  // S x P
+    const Eigen::VectorXd gp = d_pose.transpose() * r0;
+    jtj -= cross * inverse * cross.transpose();
+    jtr -= cross * inverse * gp;
+    cost -= gp.dot(inverse * gp);
+  }
   const NormalEquations& frame = modeler.last_frame();
-  const Eigen::MatrixXd jtj = jacobian.transpose() * jacobian;
-  const Eigen::VectorXd jtr = jacobian.transpose() * r0;
-  EXPECT_NEAR(frame.cost, r0.squaredNorm(), 1e-12 * r0.squaredNorm());
-  EXPECT_LT((frame.JtJ - jtj).norm(), 1e-7 * jtj.norm());
-  EXPECT_LT((frame.Jtr - jtr).norm(), 1e-7 * jtr.norm());
+  EXPECT_NEAR(frame.cost, cost, 1e-9 * r0.squaredNorm());
+  EXPECT_LT((frame.JtJ - jtj).norm(), 1e-6 * jtj.norm());
+  EXPECT_LT((frame.Jtr - jtr).norm(), 1e-6 * jtr.norm());
   // The accumulated quadratic is the same frame in absolute form (one frame, gamma = 1):
-  // E(s) = ||r0 + J (s - s0)||^2.
-  const double expected = (r0 + jacobian * (other_shape - shape0)).squaredNorm();
-  EXPECT_NEAR(modeler.quadratic().Evaluate(other_shape), expected, 1e-8 * expected);
+  // E(s) = min_d ||r0 + Jp d + J (s - s0)||^2 + mu ||d||^2 (d absent when the pose is held).
+  const Eigen::VectorXd moved = r0 + jacobian * (other_shape - shape0);
+  double expected = moved.squaredNorm();
+  if (np > 0) {
+    Eigen::MatrixXd stacked(r0.size() + np, np);
+    stacked << d_pose, std::sqrt(pose_damping) * Eigen::MatrixXd::Identity(np, np);
+    Eigen::VectorXd target(r0.size() + np);
+    target << -moved, Eigen::VectorXd::Zero(np);
+    const Eigen::VectorXd d = stacked.colPivHouseholderQr().solve(target);
+    expected = (stacked * d - target).squaredNorm();
+  }
+  EXPECT_NEAR(modeler.quadratic().Evaluate(other_shape), expected, 1e-7 * expected);
 }
 
 Eigen::VectorXd RandomWeights(int size, std::mt19937& rng) {
@@ -284,8 +348,11 @@ TEST(Modeler, FrameLinearizationMatchesFiniteDifferencesOfTheResiduals) {
     c.normal = Eigen::Vector2d(c.normal.x() * std::cos(angle), std::sin(angle));
     c.weight = 0.2 + unit(rng);
   }
-  ExpectLinearizationMatchesFiniteDifferences(model, pose, shape0, 0.5 * (shape0 + truth), surface,
-                                              contour);
+  for (const double pose_damping : {0.0, 1.0}) {
+    SCOPED_TRACE(pose_damping);
+    ExpectLinearizationMatchesFiniteDifferences(model, pose, shape0, 0.5 * (shape0 + truth),
+                                                surface, contour, pose_damping);
+  }
 }
 
 // The same on the embedded default model (20 blendshapes, a human skeleton), upright in the
@@ -316,8 +383,12 @@ TEST(Modeler, DefaultModelLinearizationMatchesFiniteDifferences) {
                          Eigen::Vector2d(noise(rng), noise(rng)).normalized(), 1.0});
     }
   }
-  ExpectLinearizationMatchesFiniteDifferences(
-      model, pose, shape0, RandomWeights(model.num_shapes(), rng), surface, contour);
+  const Eigen::VectorXd other = RandomWeights(model.num_shapes(), rng);
+  for (const double pose_damping : {0.0, 1.0}) {
+    SCOPED_TRACE(pose_damping);
+    ExpectLinearizationMatchesFiniteDifferences(model, pose, shape0, other, surface, contour,
+                                                pose_damping);
+  }
 }
 
 TEST(Modeler, L1IsSparserThanL2AndKeepsWeightsInTheBox) {
