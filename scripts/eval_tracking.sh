@@ -13,8 +13,9 @@
 # and its last pose is held beyond that), THREADS (0 = all), MODELS ("default makehuman"),
 # WORK (kept output folder; default a temporary folder, removed at the end).
 #
-# Not evaluated yet: a CMU-trained pose prior (`bodies train-prior --bvh .../mocap/cmu`), since
-# `bodies fit` has no option to load one; every run uses the neutral prior of Eq. (7).
+# Without landmarks each sequence is tracked twice: with the neutral prior of Eq. (7) and, when
+# ../shared/mocap/cmu is there, with a prior trained on it (`bodies train-prior`, `fit --prior`).
+# A frame counts as lost when the mean error of its 15 joints exceeds 5 cm.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -43,6 +44,7 @@ else
   echo "eval_tracking: $CLIP missing: the BVH run is skipped" >&2
 fi
 
+PRIOR_BVH=${PRIOR_BVH:-$SHARED/mocap/cmu}
 ROWS="$WORK/rows.txt"
 : >"$ROWS"
 for model in $MODELS; do
@@ -56,6 +58,13 @@ for model in $MODELS; do
       spec="makehuman:$SHARED/makehuman" ;;
     *) echo "eval_tracking: unknown model '$model' (default or makehuman)" >&2; exit 2 ;;
   esac
+  modes="yes no"
+  if [ -d "$PRIOR_BVH" ]; then
+    "$BODIES" train-prior --bvh "$PRIOR_BVH" --model "$spec" --out "$WORK/$model-prior.json" >&2
+    modes="yes no prior"
+  else
+    echo "eval_tracking: $PRIOR_BVH missing: no run with a trained prior" >&2
+  fi
   for s in "${SEQUENCES[@]}"; do
     read -r name motion seed <<<"$s"
     seq="$WORK/$model-$name/seq"
@@ -63,29 +72,39 @@ for model in $MODELS; do
     echo "== simulate $model $name ($motion, seed $seed, $FRAMES frames)" >&2
     "$BODIES" simulate --out "$seq" --model "$spec" --seed "$seed" --motion "$motion" \
       --frames "$FRAMES" --no-rgb >&2
-    for landmarks in yes no; do
+    for landmarks in $modes; do
       out="$WORK/$model-$name/fit-landmarks-$landmarks"
       flags=()
-      [ "$landmarks" = no ] && flags+=(--no-landmarks)
+      [ "$landmarks" != yes ] && flags+=(--no-landmarks)
+      [ "$landmarks" = prior ] && flags+=(--prior "$WORK/$model-prior.json")
       echo "== fit $model $name landmarks=$landmarks" >&2
       "$BODIES" fit "$seq" --out "$out" --track-only --threads "$THREADS" "${flags[@]}" >&2
       "$BODIES" eval "$out" "$seq" --json-only --out "$out/eval.json" >/dev/null
-      python3 - "$out/eval.json" "$out/result.json" "$model" "$name" "$landmarks" >>"$ROWS" <<'EOF'
-import json, sys
-evaluation, result = (json.load(open(p)) for p in sys.argv[1:3])
+      python3 - "$out/eval.json" "$out/result.json" "$seq/gt/gt.json" "$model" "$name" \
+        "$landmarks" >>"$ROWS" <<'EOF'
+import json, math, sys
+evaluation, result, truth = (json.load(open(p)) for p in sys.argv[1:4])
 joints = evaluation["joints_cm"]
 frames = result["frames"]
 recoveries = sum(1 for f in frames if f.get("recovery"))
-print(f"{sys.argv[3]:<10} {sys.argv[4]:<8} {sys.argv[5]:<9} {len(frames):>6} "
+per_frame = []
+for f in frames:
+    true_joints = truth["frames"][f["index"]]["joints_camera"]
+    errors = [math.dist(f["joints_camera"][k], true_joints[k]) for k in true_joints]
+    per_frame.append(100 * sum(errors) / len(errors))
+lost = sum(1 for e in per_frame if e > 5)
+print(f"{sys.argv[4]:<10} {sys.argv[5]:<8} {sys.argv[6]:<9} {len(frames):>6} "
       f"{joints['mean']:>8.2f} {joints['p95']:>8.2f} {joints['max']:>8.2f} "
-      f"{recoveries:>10} {result.get('fps', 0):>6.2f}")
+      f"{max(per_frame):>8.2f} {lost:>6} {recoveries:>10} {result.get('fps', 0):>6.2f}")
 EOF
     done
   done
 done
 
 echo
-echo "3D joint error (cm) of bodies fit --track-only against gt (shape from gt, neutral prior)"
-printf '%-10s %-8s %-9s %6s %8s %8s %8s %10s %6s\n' model sequence landmarks frames mean p95 max \
-  recoveries fps
+echo "3D joint error (cm) of bodies fit --track-only against gt (shape from gt; landmarks: yes,"
+echo "no = depth only with the neutral prior, prior = depth only with the CMU-trained prior;"
+echo "worst = the worst frame's mean over its joints; lost = frames whose mean is above 5 cm)"
+printf '%-10s %-8s %-9s %6s %8s %8s %8s %8s %6s %10s %6s\n' model sequence landmarks frames mean \
+  p95 max worst lost recoveries fps
 cat "$ROWS"
