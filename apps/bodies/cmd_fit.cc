@@ -212,6 +212,8 @@ FitReport RunFit(const FitRequest& request) {
       {"mode", request.track_only ? "track-only" : request.mode},
       {"shape", shape_json},
       {"start_shape", start_shape},
+      {"start_stature_m",
+       fit.start_stature_m > 0 ? nlohmann::json(fit.start_stature_m) : nlohmann::json(nullptr)},
       {"measurements_cm", MeasurementsToJson(measurements)},
       {"frames", frames},
       {"frames_used_for_shape", fit.frames_used},

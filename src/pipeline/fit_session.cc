@@ -5,9 +5,13 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "measure/measurements.h"
 #include "model/skinning.h"
 #include "pipeline/modeler.h"
 #include "solve/shape_solver.h"
+#include "vision/floor_plane.h"
+#include "vision/organized_points.h"
+#include "vision/person_segmentation.h"
 
 namespace bodies {
 namespace {
@@ -37,7 +41,50 @@ std::string RejectionReason(const TrackerSummary& s, const FitOptions& fit) {
   return "";
 }
 
+// Height above the floor (m) of the top of the standing person in the depth frame, the seedless
+// start's blob (Tracker::InitialPose); 0 when there is no floor or no such person.
+double StandingPersonTop(const Image<std::uint16_t>& depth, double depth_scale,
+                         const PinholeCamera& camera, const TrackerOptions& options,
+                         const std::string& source) {
+  OrganizedPoints points;
+  points.Compute(depth, depth_scale, camera, source);
+  FloorPlaneFinder finder(options.floor);
+  const FloorPlane floor = finder.Find(points);
+  if (!floor.found()) return 0;
+  PersonSegmenter segmenter(options.segmentation);
+  Image<std::uint8_t> mask;
+  if (segmenter.SegmentStandingPerson(points, &floor, &mask) == 0) return 0;
+  float top = 0;
+  for (int y = 0; y < mask.height(); ++y) {
+    for (int x = 0; x < mask.width(); ++x)
+      if (mask(x, y) != 0) top = std::max(top, floor.HeightOf(points.points()(x, y)));
+  }
+  return top;
+}
+
+// The skeleton lengths (SkeletonLengthPairs) of the model at `shape`, in the rest pose.
+std::vector<double> SkeletonLengthsOf(const BodyModel& model, const Eigen::VectorXd& shape) {
+  Skinner skinner(model);
+  skinner.SetShape(shape);
+  skinner.SetPose(Eigen::VectorXd::Zero(model.pose_size()));
+  Eigen::VectorXd positions;
+  skinner.LandmarkJacobians(positions, nullptr, nullptr);
+  std::vector<double> lengths;
+  for (const auto& [a, b] : SkeletonLengthPairs(model))
+    lengths.push_back((positions.segment<3>(3 * a) - positions.segment<3>(3 * b)).norm());
+  return lengths;
+}
+
 }  // namespace
+
+Eigen::VectorXd ShapeFromStature(const BodyModel& model, double stature_m) {
+  const double mean_height =
+      MeasureBody(model, Eigen::VectorXd::Zero(model.num_shapes())).height_cm / 100;
+  if (!(stature_m > 0) || !(mean_height > 0)) return Eigen::VectorXd::Zero(model.num_shapes());
+  std::vector<double> lengths = SkeletonLengthsOf(model, Eigen::VectorXd::Zero(model.num_shapes()));
+  for (double& length : lengths) length *= stature_m / mean_height;
+  return ShapeFromSkeletonLengths(model, lengths);
+}
 
 std::vector<std::pair<int, int>> SkeletonLengthPairs(const BodyModel& model) {
   static const char* const kPairs[][2] = {
@@ -148,6 +195,17 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   } else if (landmarks && fit.skeleton_scaling) {
     result.start_shape =
         ShapeFromSkeletonLengths(model, MedianFeatureLengths(model, reader.landmarks()));
+  } else if (fit.skeleton_scaling) {
+    // Without landmarks the bones are unknown, but the first frame shows the person standing:
+    // the mean skeleton scaled to the top of their blob above the floor. Tracking a 2.1 m person
+    // with the 1.7 m mean shape failed on every frame.
+    Image<std::uint16_t> first;
+    reader.ReadDepth(0, first);
+    result.start_stature_m =
+        StandingPersonTop(first, info.depth_scale, info.camera, settings.tracker,
+                          FramePath(reader.folder(), info.depth_pattern, 0));
+    if (result.start_stature_m > 0)
+      result.start_shape = ShapeFromStature(model, result.start_stature_m);
   }
   ModelerOptions modeler_options = settings.modeler;
   const bool offline = fit.mode == FitMode::kOffline && !track_only;

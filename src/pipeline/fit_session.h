@@ -36,7 +36,10 @@ struct FitFrame {
 
 struct FitResult {
   Eigen::VectorXd shape;
-  Eigen::VectorXd start_shape;   // after skeleton scaling (zeros without)
+  Eigen::VectorXd start_shape;  // after skeleton scaling (zeros without)
+  // Without landmarks: the standing person's top above the floor in frame 0 that scaled the
+  // start shape (0 when not measured).
+  double start_stature_m = 0;
   std::vector<FitFrame> frames;  // of the last pass
   int passes = 0;
   int frames_used = 0;
@@ -74,6 +77,9 @@ std::vector<std::pair<int, int>> SkeletonLengthPairs(const BodyModel& model);
 Eigen::VectorXd ShapeFromSkeletonLengths(const BodyModel& model,
                                          const std::vector<double>& lengths);
 // The median over the landmark frames of each SkeletonLengthPairs distance (-1 where never seen).
+// The mean skeleton scaled so that the body is stature_m tall, fitted like the skeleton lengths
+// (zeros for a stature <= 0).
+Eigen::VectorXd ShapeFromStature(const BodyModel& model, double stature_m);
 std::vector<double> MedianFeatureLengths(const BodyModel& model, const LandmarksFile& landmarks);
 
 }  // namespace bodies

@@ -1,0 +1,32 @@
+#include "pipeline/fit_session.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "measure/measurements.h"
+#include "model/default_model.h"
+
+namespace bodies {
+namespace {
+
+// The depth-only start: the mean skeleton scaled to a measured stature, then fitted like the
+// landmark skeleton lengths. The stature comes out near the target, on both sides of the mean.
+TEST(FitSession, ShapeFromStatureScalesTheBodyToTheGivenHeight) {
+  const BodyModel& model = DefaultBodyModel();
+  const double mean_cm = MeasureBody(model, Eigen::VectorXd::Zero(model.num_shapes())).height_cm;
+  for (const double target_cm : {mean_cm - 20, mean_cm + 20}) {
+    const Eigen::VectorXd shape = ShapeFromStature(model, target_cm / 100);
+    const double height_cm = MeasureBody(model, shape).height_cm;
+    std::printf("mean %.1f cm, target %.1f cm: start shape %.1f cm\n", mean_cm, target_cm,
+                height_cm);
+    // Skeleton lengths leave the head and the soles to the pull towards the mean: a few cm.
+    EXPECT_NEAR(height_cm, target_cm, 5.0);
+    EXPECT_GT(std::abs(height_cm - mean_cm), 12.0);
+  }
+  EXPECT_EQ(ShapeFromStature(model, 0.0), Eigen::VectorXd::Zero(model.num_shapes()));
+}
+
+}  // namespace
+}  // namespace bodies
