@@ -77,6 +77,21 @@ std::vector<double> SkeletonLengthsOf(const BodyModel& model, const Eigen::Vecto
 
 }  // namespace
 
+void OutlineContourMatches(const Image<std::uint8_t>& mask,
+                           std::span<const ContourCorrespondence> matches,
+                           std::vector<ContourCorrespondence>* outline) {
+  outline->clear();
+  for (const ContourCorrespondence& c : matches) {
+    const int x = static_cast<int>(std::lround(c.pixel.x()));
+    const int y = static_cast<int>(std::lround(c.pixel.y()));
+    bool on_outline = false;
+    for (int dy = -1; dy <= 1 && !on_outline; ++dy)
+      for (int dx = -1; dx <= 1 && !on_outline; ++dx)
+        on_outline = !mask.InBounds(x + dx, y + dy) || mask(x + dx, y + dy) == 0;
+    if (on_outline) outline->push_back(c);
+  }
+}
+
 Eigen::VectorXd ShapeFromStature(const BodyModel& model, double stature_m) {
   const double mean_height =
       MeasureBody(model, Eigen::VectorXd::Zero(model.num_shapes())).height_cm / 100;
@@ -217,6 +232,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
 
   Image<std::uint16_t> depth;
   Eigen::VectorXd joints;
+  std::vector<ContourCorrespondence> outline_matches;
   const int passes = offline ? fit.offline_passes : 1;
   double modeling_ms = 0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -251,8 +267,13 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       const Clock::time_point modeling_start = Clock::now();
       frame.reason = track_only ? "track only" : RejectionReason(frame.summary, fit);
       if (frame.reason.empty()) {
+        if (fit.outline_contour_only)
+          OutlineContourMatches(tracker.person_mask(), tracker.contour_matches(), &outline_matches);
+        else
+          outline_matches.assign(tracker.contour_matches().begin(),
+                                 tracker.contour_matches().end());
         frame.used_for_shape = modeler.AddFrame(tracker.skinner(), tracker.surface_matches(),
-                                                tracker.contour_matches(), tracker.camera());
+                                                outline_matches, tracker.camera());
         if (!frame.used_for_shape) frame.reason = "no usable modelling constraints";
       }
       if (frame.used_for_shape) ++result.frames_used;

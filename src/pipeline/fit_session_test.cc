@@ -28,5 +28,22 @@ TEST(FitSession, ShapeFromStatureScalesTheBodyToTheGivenHeight) {
   EXPECT_EQ(ShapeFromStature(model, 0.0), Eigen::VectorXd::Zero(model.num_shapes()));
 }
 
+TEST(FitSession, OnlyOutlineContourMatchesConstrainTheShape) {
+  Image<std::uint8_t> mask(20, 20, 0);
+  for (int y = 5; y < 15; ++y)
+    for (int x = 5; x < 15; ++x) mask(x, y) = 255;
+  const std::vector<ContourCorrespondence> matches = {
+      {1, {5, 9}, {-1, 0}, 1.0},   // left outline
+      {2, {10, 10}, {1, 0}, 1.0},  // an inner depth edge
+      {3, {14, 14}, {1, 1}, 1.0},  // a corner of the outline
+      {4, {12, 9}, {0, 1}, 1.0},   // inner
+  };
+  std::vector<ContourCorrespondence> outline;
+  OutlineContourMatches(mask, matches, &outline);
+  ASSERT_EQ(outline.size(), 2u);
+  EXPECT_EQ(outline[0].vertex, 1);
+  EXPECT_EQ(outline[1].vertex, 3);
+}
+
 }  // namespace
 }  // namespace bodies

@@ -79,6 +79,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"modeler", "tolerance", &m.solver.tolerance},
       {"modeler", "max_sweeps", &m.solver.max_sweeps},
       {"fit", "offline_passes", &f.offline_passes},
+      {"fit", "outline_contour_only", &f.outline_contour_only},
       {"fit", "shape_tolerance", &f.shape_tolerance},
       {"fit", "min_frame_overlap", &f.min_frame_overlap},
       {"fit", "max_frame_discrepancy_m", &f.max_frame_discrepancy_m},

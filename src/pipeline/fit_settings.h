@@ -41,6 +41,9 @@ struct FitOptions {
   // Online: the first frames only track (the shape is not solved before this many frames were
   // accumulated, so one noisy frame does not set it).
   int warmup_frames = 5;
+  // The shape fit uses only the contour matches on the person's outline (OutlineContourMatches),
+  // not inner depth edges.
+  bool outline_contour_only = true;
   // §3: scale the skeleton from the median distances between the features over the sequence
   // (only with landmarks): the start shape is the one whose landmark distances match them best.
   bool skeleton_scaling = true;
