@@ -49,13 +49,19 @@ int main(int argc, char** argv) {
     std::vector<Modeler> modelers;
     for (int m = 0; m < 3; ++m) modelers.emplace_back(model, modeler_options);
     for (Modeler& m : modelers) m.SetShape(truth);
-    std::vector<Eigen::VectorXd> gradients;  // surface-only J^T r of each frame at the truth
+    // Per frame the surface-only modeler took: J^T r at the truth, the depth discrepancy, and
+    // the 30-frame bin of its index.
+    std::vector<Eigen::VectorXd> gradients;
     std::vector<double> discrepancies;
+    std::vector<std::size_t> bin_of;
+    std::vector<ContourCorrespondence> outline;
     Eigen::VectorXd posed;
     options.on_frame = [&](int, const FitFrame& frame, const Tracker& tracker) {
       const std::span<const SurfaceCorrespondence> surface = tracker.surface_matches();
-      const std::span<const ContourCorrespondence> contour = tracker.contour_matches();
-      modelers[0].AddFrame(tracker.skinner(), surface, {}, tracker.camera());
+      // The outline matches only, as FitSequence feeds its Modeler (FitOptions).
+      OutlineContourMatches(tracker.person_mask(), tracker.contour_matches(), &outline);
+      const std::span<const ContourCorrespondence> contour = outline;
+      const bool added = modelers[0].AddFrame(tracker.skinner(), surface, {}, tracker.camera());
       modelers[1].AddFrame(tracker.skinner(), {}, contour, tracker.camera());
       modelers[2].AddFrame(tracker.skinner(), surface, contour, tracker.camera());
       if (frame.index % 15 == 0) {
@@ -79,8 +85,10 @@ int main(int argc, char** argv) {
                        weight[b]);
         std::fprintf(stderr, "\n");
       }
+      if (!added) return;  // last_frame() would still be the previous frame's
       gradients.push_back(modelers[0].last_frame().Jtr);
       discrepancies.push_back(tracker.summary().discrepancy_m);
+      bin_of.push_back(static_cast<std::size_t>(frame.index) / 30);
     };
     FitSequence(model, reader, options);
     const nlohmann::json true_cm = MeasurementsToJson(MeasureBody(model, truth));
@@ -102,19 +110,19 @@ int main(int argc, char** argv) {
           // Which frames push the surface-only solution away from the truth: each frame's
           // gradient along the solution's direction, summed over 30-frame bins.
           const Eigen::VectorXd direction = shape - truth;
-          std::vector<double> bins((gradients.size() + 29) / 30, 0.0);
-          for (std::size_t f = 0; f < gradients.size(); ++f)
-            bins[f / 30] += -gradients[f].dot(direction);
-          std::printf("  push per 30 frames:");
-          for (double b : bins) std::printf(" %.3g", b);
-          std::printf("\n  discrepancy per 30 frames (mm):");
-          for (std::size_t b = 0; b < bins.size(); ++b) {
-            double sum = 0;
-            int n = 0;
-            for (std::size_t f = 30 * b; f < std::min(discrepancies.size(), 30 * b + 30); ++f, ++n)
-              sum += discrepancies[f];
-            std::printf(" %.1f", 1000 * sum / n);
+          const std::size_t num_bins = bin_of.empty() ? 0 : bin_of.back() + 1;
+          std::vector<double> push(num_bins, 0.0), discrepancy(num_bins, 0.0);
+          std::vector<int> count(num_bins, 0);
+          for (std::size_t f = 0; f < gradients.size(); ++f) {
+            push[bin_of[f]] += -gradients[f].dot(direction);
+            discrepancy[bin_of[f]] += discrepancies[f];
+            ++count[bin_of[f]];
           }
+          std::printf("  push per 30 frames:");
+          for (double b : push) std::printf(" %.3g", b);
+          std::printf("\n  discrepancy per 30 frames (mm):");
+          for (std::size_t b = 0; b < num_bins; ++b)
+            std::printf(" %.1f", count[b] > 0 ? 1000 * discrepancy[b] / count[b] : 0.0);
           std::printf("\n");
         }
       }

@@ -267,13 +267,13 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       const Clock::time_point modeling_start = Clock::now();
       frame.reason = track_only ? "track only" : RejectionReason(frame.summary, fit);
       if (frame.reason.empty()) {
-        if (fit.outline_contour_only)
-          OutlineContourMatches(tracker.person_mask(), tracker.contour_matches(), &outline_matches);
-        else
-          outline_matches.assign(tracker.contour_matches().begin(),
-                                 tracker.contour_matches().end());
+        std::span<const ContourCorrespondence> contour = tracker.contour_matches();
+        if (fit.outline_contour_only) {
+          OutlineContourMatches(tracker.person_mask(), contour, &outline_matches);
+          contour = outline_matches;
+        }
         frame.used_for_shape = modeler.AddFrame(tracker.skinner(), tracker.surface_matches(),
-                                                outline_matches, tracker.camera());
+                                                contour, tracker.camera());
         if (!frame.used_for_shape) frame.reason = "no usable modelling constraints";
       }
       if (frame.used_for_shape) ++result.frames_used;

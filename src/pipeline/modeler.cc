@@ -173,9 +173,9 @@ bool Modeler::AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespond
     // min over the pose correction d of |r0 + Jp d + Js ds|^2 + mu |d|^2:
     //   d = -(App + mu I)^-1 (gp + Aps ds), which leaves over ds the Schur complement
     //   Ass - Asp M Aps, gradient gs - Asp M gp and cost c - gp^T M gp, M = (App + mu I)^-1.
-    Eigen::MatrixXd pose_block = joint_.JtJ.topLeftCorner(np, np);
-    pose_block.diagonal().array() += options_.pose_damping;
-    pose_block_.compute(pose_block);
+    damped_pose_block_ = joint_.JtJ.topLeftCorner(np, np);
+    damped_pose_block_.diagonal().array() += options_.pose_damping;
+    pose_block_.compute(damped_pose_block_);
     if (pose_block_.info() != Eigen::Success) return false;
     pose_solve_.resize(np, ns + 1);
     pose_solve_.leftCols(ns) = joint_.JtJ.topRightCorner(np, ns);
@@ -184,7 +184,10 @@ bool Modeler::AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespond
     const auto shape_pose = joint_.JtJ.bottomLeftCorner(ns, np);
     scratch_.JtJ.noalias() = joint_.JtJ.bottomRightCorner(ns, ns);
     scratch_.JtJ.noalias() -= shape_pose * pose_solve_.leftCols(ns);
-    scratch_.JtJ = (0.5 * (scratch_.JtJ + scratch_.JtJ.transpose())).eval();
+    for (int j = 0; j < ns; ++j) {  // symmetric up to rounding: make it exactly so, in place
+      for (int i = j + 1; i < ns; ++i)
+        scratch_.JtJ(i, j) = scratch_.JtJ(j, i) = 0.5 * (scratch_.JtJ(i, j) + scratch_.JtJ(j, i));
+    }
     scratch_.Jtr = joint_.Jtr.tail(ns);
     scratch_.Jtr.noalias() -= shape_pose * pose_solve_.col(ns);
     scratch_.cost = joint_.cost - joint_.Jtr.head(np).dot(pose_solve_.col(ns));

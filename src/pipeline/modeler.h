@@ -143,6 +143,7 @@ class Modeler {
   // With pose_damping > 0: the frame's system over [pose, shape] before the pose is eliminated,
   // and the factorisation of its damped pose block.
   NormalEquations joint_;
+  Eigen::MatrixXd damped_pose_block_;  // A_pp + mu I
   Eigen::LLT<Eigen::MatrixXd> pose_block_;
   Eigen::MatrixXd pose_solve_;  // (A_pp + mu I)^-1 [A_ps | g_p]
 
