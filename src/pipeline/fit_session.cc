@@ -227,6 +227,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   if (offline) modeler_options.accumulation.temporal_decay = 1.0;
   Modeler modeler(model, modeler_options);
   modeler.SetShape(result.start_shape);
+
   Eigen::VectorXd shape = result.start_shape;
   Tracker tracker(model, shape, settings.tracker, prior);
 
@@ -304,6 +305,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   }
   if (result.frames_used == 0 && !track_only)
     ThrowInputError(reader.folder(), "no frame could be tracked well enough to fit the shape");
+  // Online, the tracked shape followed the last ~1 / (1 - gamma) frames; the shape reported is
+  // the one every used frame supports (FitOptions::final_shape_from_all_frames).
+  if (!offline && !track_only && fit.final_shape_from_all_frames && modeler.num_frames() > 0)
+    shape = modeler.SolveOverAllFrames();
   result.shape = shape;
   for (double* stage : {&result.preprocess_ms, &result.ik_ms, &result.correspondences_ms,
                         &result.solve_ms, &result.track_ms})

@@ -29,6 +29,8 @@ void ModelerOptions::Check() const {
   if (!FiniteNonNegative(surface_weight) || !FiniteNonNegative(contour_weight)) {
     ThrowInputError("ModelerOptions", "surface_weight and contour_weight must be finite and >= 0");
   }
+  if (!(std::isfinite(contour_offset_px) && std::abs(contour_offset_px) <= 5))
+    ThrowInputError("ModelerOptions", "contour_offset_px must be in [-5, 5]");
   if (!std::isfinite(pose_damping))
     ThrowInputError("ModelerOptions", "pose_damping must be finite");
   if (!(std::isfinite(min_depth_m) && min_depth_m > 0)) {
@@ -42,6 +44,7 @@ Modeler::Modeler(const BodyModel& model, const ModelerOptions& options)
     : model_(model),
       options_(Checked(options)),
       accumulator_(model.num_shapes(), options.accumulation),
+      all_frames_(model.num_shapes(), ShapeAccumulatorOptions{.temporal_decay = 1.0}),
       solver_(options.solver),
       shape_(Eigen::VectorXd::Zero(model.num_shapes())),
       frame_(model.num_shapes()),
@@ -53,7 +56,10 @@ void Modeler::SetShape(const Eigen::VectorXd& shape) {
   shape_ = shape;
 }
 
-void Modeler::Reset() { accumulator_.Reset(); }
+void Modeler::Reset() {
+  accumulator_.Reset();
+  all_frames_.Reset();
+}
 
 bool Modeler::GatherRows(std::span<const SurfaceCorrespondence> surface,
                          std::span<const ContourCorrespondence> contour) {
@@ -81,7 +87,8 @@ bool Modeler::GatherRows(std::span<const SurfaceCorrespondence> surface,
     }
     if (c.weight == 0) continue;
     vertices_.push_back(c.vertex);
-    contour_pixels_.push_back(c.pixel);
+    // The target moved contour_offset_px against the outward normal (ModelerOptions).
+    contour_pixels_.push_back(c.pixel - options_.contour_offset_px * c.normal);
     contour_normals_.push_back(std::sqrt(options_.contour_weight * c.weight) * c.normal);
   }
   num_surface_rows_ = static_cast<int>(surface_points_.size());
@@ -197,6 +204,7 @@ bool Modeler::AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespond
 
   // Eq. 12-14 in absolute form (ShapeAccumulator); rejects a non-finite linearisation.
   if (!accumulator_.AddLinearization(scratch_, skinner.shape())) return false;
+  all_frames_.AddLinearization(scratch_, skinner.shape());  // finite: accepted above
   std::swap(frame_, scratch_);
   return true;
 }
@@ -205,6 +213,12 @@ const Eigen::VectorXd& Modeler::Solve() {
   if (accumulator_.num_frames() == 0) return shape_;
   // Eq. 9 with Eq. 15 or 16; ShapeSolver leaves shape_ at the start when it fails.
   summary_ = solver_.Solve(accumulator_.quadratic(), shape_);
+  return shape_;
+}
+
+const Eigen::VectorXd& Modeler::SolveOverAllFrames() {
+  if (all_frames_.num_frames() == 0) return shape_;
+  summary_ = solver_.Solve(all_frames_.quadratic(), shape_);
   return shape_;
 }
 

@@ -52,6 +52,13 @@ struct ModelerOptions {
   // pixel at 2.5 m is 2.5 / 570 m = 4.4 mm, and (2.5 / 570)^2 = 1.9e-5 makes it cost what 4.4 mm
   // of point-to-plane error costs.
   double contour_weight = 1.9e-5;
+  // The depth contour's targets are moved this many pixels inwards, against their outward
+  // normal, before the shape is fitted to them (a sensor whose edges bleed outwards). The girths
+  // are very sensitive to it: on the 16 MakeHuman macro+measure turns (issue 6 set, landmarks),
+  // 0.35 px moved chest / waist / hips / thigh / upper arm by -2.8 / -4.0 / -3.8 / -2.4 / -2.1 cm
+  // (from +0.2 / +0.9 / +1.5 / +1.0 / +1.2 to -2.6 / -3.1 / -2.3 / -1.3 / -0.9), so it is off by
+  // default rather than tuned to the simulator.
+  double contour_offset_px = 0.0;
   // The frame's pose is not held exactly: each frame's constraints are linearised in the pose
   // AND the shape, and the pose correction is eliminated (Schur complement) with a damping of
   // pose_damping per squared metre / radian, so that the frame says what shape fits it best once
@@ -97,6 +104,12 @@ class Modeler {
 
   // Current shape weights (S): the last solve's result, or the start.
   const Eigen::VectorXd& shape() const { return shape_; }
+  // Minimises the mean over EVERY frame since Reset() (gamma = 1, each frame as linearised
+  // where it was added) plus gamma3 R(s), from the current shape, and makes it the current
+  // shape. Online (gamma < 1) Solve() follows the last ~1 / (1 - gamma) frames, so the shape a
+  // whole sequence supports is this one; with gamma = 1 it is Solve().
+  const Eigen::VectorXd& SolveOverAllFrames();
+
   // Replaces the current shape (a start other than the mean; size S). Keeps the frames.
   void SetShape(const Eigen::VectorXd& shape);
   // Forgets every accumulated frame (a new pass or sequence); keeps the shape as the next warm
@@ -135,6 +148,7 @@ class Modeler {
   const BodyModel& model_;
   ModelerOptions options_;
   ShapeAccumulator accumulator_;
+  ShapeAccumulator all_frames_;  // gamma = 1 over the same frames (SolveOverAllFrames)
   ShapeSolver solver_;
   ShapeSolverSummary summary_;
   Eigen::VectorXd shape_;

@@ -462,6 +462,44 @@ TEST(Modeler, OnlineFollowsAChangeOfTheDataFasterThanOffline) {
   EXPECT_LT(error[1], 0.2 * change);
 }
 
+// The online modeler's whole-sequence answer: after the same frames (each added at the shape the
+// online solve had then), SolveOverAllFrames() is the minimiser of their plain mean, the shape
+// the offline accumulation gives from the same linearisations, not the recent frames' shape.
+TEST(Modeler, SolveOverAllFramesWeighsEveryFrameAlikeOnline) {
+  const BodyModel model = MakeCylinderModel();
+  Eigen::VectorXd pose = Eigen::VectorXd::Zero(model.pose_size());
+  pose.head<3>() = Eigen::Vector3d(0, -0.4, 2.5);
+  const Eigen::VectorXd before = Eigen::Vector2d(0.2, 0.3);
+  const Eigen::VectorXd after = Eigen::Vector2d(0.7, 0.3);
+  const std::vector<SurfaceCorrespondence> data_before = PerfectSurface(model, pose, before);
+  const std::vector<SurfaceCorrespondence> data_after = PerfectSurface(model, pose, after);
+  constexpr int kFramesBefore = 10;
+  constexpr int kFramesAfter = 3;
+  Modeler online(model, L2Options(0.5, 0.0));
+  Modeler offline(model, L2Options(1.0, 0.0));
+  Skinner skinner(model);
+  skinner.SetPose(pose);
+  for (int t = 0; t < kFramesBefore + kFramesAfter; ++t) {
+    skinner.SetShape(online.shape());
+    const auto& data = t < kFramesBefore ? data_before : data_after;
+    ASSERT_TRUE(online.AddFrame(skinner, data, {}, PinholeCamera{}));
+    ASSERT_TRUE(offline.AddFrame(skinner, data, {}, PinholeCamera{}));
+    online.Solve();
+  }
+  const Eigen::VectorXd recent = online.shape();
+  EXPECT_LT((recent - after).norm(), 0.2 * (after - before).norm());
+  offline.SetShape(recent);
+  const Eigen::VectorXd expected = offline.Solve();
+  const Eigen::VectorXd all = online.SolveOverAllFrames();
+  EXPECT_LT((all - expected).norm(), 1e-6);
+  // 10 of 13 frames show `before`: the plain mean's minimiser lies 3/13 of the way to `after`.
+  const Eigen::VectorXd mean = before + (3.0 / 13.0) * (after - before);
+  EXPECT_LT((all - mean).norm(), 0.02);
+  EXPECT_EQ(online.shape(), all);
+  online.Reset();
+  EXPECT_EQ(online.SolveOverAllFrames(), all);  // nothing left to solve: the shape stays
+}
+
 TEST(Modeler, RejectsAFrameWithNonFiniteDataAndKeepsTheQuadratic) {
   const BodyModel model = MakeCylinderModel();
   Eigen::VectorXd pose = Eigen::VectorXd::Zero(model.pose_size());
