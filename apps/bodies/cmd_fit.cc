@@ -193,6 +193,8 @@ FitReport RunFit(const FitRequest& request) {
          {"overlap", s.overlap},
          {"discrepancy_m", s.discrepancy_m},
          {"coverage", s.coverage},
+         {"explained", s.explained},
+         {"arm_found", s.arm_found},
          {"used_for_shape", frame.used_for_shape},
          {"reason", frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},
          {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},

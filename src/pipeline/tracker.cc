@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/rotation.h"
+#include "sim/motion.h"
 
 namespace bodies {
 namespace {
@@ -56,6 +57,17 @@ void TrackerOptions::Check() const {
   require(failure_discrepancy_ratio >= 1, "failure_discrepancy_ratio must be >= 1");
   require(discrepancy_window >= 1, "discrepancy_window must be >= 1");
   require(recovery_yaw_penalty_m >= 0, "recovery_yaw_penalty_m must be >= 0");
+  require(max_unrecovered_frames >= 0 && arm_check_interval >= 0,
+          "max_unrecovered_frames and arm_check_interval must be >= 0");
+  require(recovery_arm_motion_penalty >= 0, "recovery_arm_motion_penalty must be >= 0");
+  require(recovery_arm_min_explained_gain >= 0 && recovery_arm_min_explained_gain <= 1,
+          "recovery_arm_min_explained_gain must be in [0, 1]");
+  for (const double a : recovery_arm_elevations_rad)
+    require(std::isfinite(a) && std::abs(a) <= M_PI / 2,
+            "recovery_arm_elevations_rad must be in [-pi/2, pi/2]");
+  for (const double a : recovery_arm_forward_rad)
+    require(std::isfinite(a) && std::abs(a) <= M_PI,
+            "recovery_arm_forward_rad must be in [-pi, pi]");
   require(
       failure_uncovered_ratio >= 1 && min_uncovered_fraction >= 0 && min_uncovered_fraction <= 1,
       "failure_uncovered_ratio must be >= 1, min_uncovered_fraction in [0, 1]");
@@ -98,6 +110,15 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     } else if (name.rfind(right, 0) == 0) {
       mirror_[j] = model_.FindLandmark(left + name.substr(right.size()));
     }
+  }
+  // The bones the shoulder and elbow joints ride on: the upper arm and the forearm.
+  const char* sides[2] = {"left_", "right_"};
+  for (int side = 0; side < 2; ++side) {
+    const int shoulder = model_.FindLandmark(std::string(sides[side]) + "shoulder");
+    const int elbow = model_.FindLandmark(std::string(sides[side]) + "elbow");
+    if (shoulder >= 0)
+      arm_bones_[side][0] = model_.landmarks[static_cast<std::size_t>(shoulder)].bone;
+    if (elbow >= 0) arm_bones_[side][1] = model_.landmarks[static_cast<std::size_t>(elbow)].bone;
   }
 }
 
@@ -410,13 +431,16 @@ double Tracker::Overlap() {
   return rendered > 0 ? static_cast<double>(on_mask) / rendered : 0.0;
 }
 
-double Tracker::DepthDiscrepancy() const {
+double Tracker::DepthDiscrepancy(double* explained) const {
   // Symmetric: a model off the person (render without mask) and a person the model misses (mask
   // without render) both cost the truncation, so the score does not reward a shrinking overlap.
   const float truncation = static_cast<float>(options_.discrepancy_truncation_m);
   const Image<float>& observed = points_.depth_m();
+  const float tolerance = 0.5f * truncation;
   double sum = 0;
   int count = 0;
+  int person_count = 0;
+  int explained_count = 0;
   for (int y = 0; y < observed.height(); ++y) {
     const std::int32_t* ids = render_.triangle_id.row(y);
     const float* rendered = render_.depth_m.row(y);
@@ -427,11 +451,18 @@ double Tracker::DepthDiscrepancy() const {
       const bool person = mask[x] != 0;
       if (!model && !person) continue;
       ++count;
-      sum += model && person && depth[x] > 0
-                 ? std::min(std::abs(rendered[x] - depth[x]), truncation)
-                 : truncation;
+      person_count += person ? 1 : 0;
+      if (model && person && depth[x] > 0) {
+        const float error = std::abs(rendered[x] - depth[x]);
+        sum += std::min(error, truncation);
+        explained_count += error < tolerance ? 1 : 0;
+      } else {
+        sum += truncation;
+      }
     }
   }
+  if (explained)
+    *explained = person_count > 0 ? static_cast<double>(explained_count) / person_count : 0.0;
   return count > 0 ? sum / count : options_.discrepancy_truncation_m;
 }
 
@@ -472,6 +503,85 @@ Eigen::VectorXd Tracker::TurnedPose(const Eigen::VectorXd& pose, const Eigen::Ve
   // Root translation moves every point by the same vector: put the torso back where it was.
   turned.head<3>() += centre - landmarks_.segment<3>(3 * torso);
   return turned;
+}
+
+void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
+  arm_starts_.clear();
+  const int upper = arm_bones_[side][0];
+  const int fore = arm_bones_[side][1];
+  const int upper_column = upper >= 0 ? PoseColumn(model_, upper) : -1;
+  if (upper_column < 0) return;
+  const int fore_column = fore >= 0 ? PoseColumn(model_, fore) : -1;
+  // The model's +X is the person's left, +Z forward (sim/motion.h).
+  const double lateral = side == 0 ? 1.0 : -1.0;
+  const Eigen::Vector3d rest = RestBoneDirection(model_, upper);
+  const double rest_elevation = std::atan2(rest.y(), std::abs(rest.x()));
+  const auto add = [&](const Eigen::Matrix3d& relative) {
+    arm_starts_.push_back(pose);
+    Eigen::VectorXd& start = arm_starts_.back();
+    start.segment<3>(upper_column) = EulerForRelativeRotation(model_, upper, relative);
+    if (fore_column >= 0) start.segment<3>(fore_column).setZero();
+  };
+  for (const double elevation : options_.recovery_arm_elevations_rad)
+    add(Eigen::AngleAxisd(lateral * (elevation - rest_elevation), Eigen::Vector3d::UnitZ())
+            .toRotationMatrix());
+  for (const double swing : options_.recovery_arm_forward_rad)
+    add(SwingToward(rest, Eigen::Vector3d::UnitZ(), swing));
+}
+
+double Tracker::LandmarkMotion() {
+  skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
+  const Eigen::Index count = landmarks_.size() / 3;
+  if (count == 0 || previous_landmarks_.size() != landmarks_.size()) return 0;
+  double sum = 0;
+  for (Eigen::Index j = 0; j < count; ++j)
+    sum += (landmarks_.segment<3>(3 * j) - previous_landmarks_.segment<3>(3 * j)).norm();
+  return sum / static_cast<double>(count);
+}
+
+bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_scale,
+                               const PinholeCamera& camera, const FeatureObservations* features,
+                               const std::string& source, Eigen::VectorXd& pose, double& best_score,
+                               TrackerSummary& best_summary, double& extra_ms) {
+  // A lost arm: the pose with one upper arm moved, scored by a render alone; the best of each
+  // side that beats the pose as it is gets tracked.
+  skinner_.SetPose(previous_);
+  skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
+  bool found = false;
+  for (int side = 0; side < 2; ++side) {
+    RestoreAttempt(best_attempt_);  // the best hypothesis' person mask scores the renders
+    ArmHypotheses(pose, side);
+    if (arm_starts_.empty()) continue;
+    RenderPose(pose);
+    double explained = 0;
+    double best_render = DepthDiscrepancy(&explained);
+    const double min_explained = explained + options_.recovery_arm_min_explained_gain;
+    int best_start = -1;
+    for (std::size_t h = 0; h < arm_starts_.size(); ++h) {
+      RenderPose(arm_starts_[h]);
+      const double render = DepthDiscrepancy(&explained);
+      if (render < best_render && explained >= min_explained) {
+        best_render = render;
+        best_start = static_cast<int>(h);
+      }
+    }
+    if (best_start < 0) continue;
+    const Eigen::VectorXd candidate = TrackFrame(depth, depth_scale, camera, features,
+                                                 arm_starts_[static_cast<std::size_t>(best_start)],
+                                                 /*with_smoothness=*/false, source);
+    extra_ms += summary_.total_ms;
+    const double score =
+        summary_.discrepancy_m + options_.recovery_arm_motion_penalty * LandmarkMotion();
+    if (score < best_score &&
+        summary_.explained >= best_summary.explained + options_.recovery_arm_min_explained_gain) {
+      best_score = score;
+      best_summary = summary_;
+      pose = candidate;
+      SaveAttempt(best_attempt_);
+      found = true;
+    }
+  }
+  return found;
 }
 
 void Tracker::SaveAttempt(Attempt& attempt) const {
@@ -557,6 +667,9 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
         SaveAttempt(best_attempt_);
       }
     }
+    if (history_ > 0)
+      TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_score, best_summary,
+                       extra_ms);
     RestoreAttempt(best_attempt_);
     summary_ = best_summary;
     summary_.total_ms = frame_ms + extra_ms;
@@ -564,6 +677,23 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     summary_.recovered = FailureReason().empty();
     summary_.failure_reason = reason;
     RenderPose(pose);  // leave the skinner and the render at the kept pose
+  } else if (history_ > 0 && options_.arm_check_interval > 0 &&
+             ++frames_since_arm_check_ >= options_.arm_check_interval &&
+             1 - summary_.coverage > options_.min_uncovered_fraction) {
+    // An arm lost gradually never makes the uncovered fraction jump: look for it now and then.
+    frames_since_arm_check_ = 0;
+    const double frame_ms = summary_.total_ms;
+    TrackerSummary best_summary = summary_;
+    double best_score = summary_.discrepancy_m;
+    double extra_ms = 0;
+    SaveAttempt(best_attempt_);
+    const bool found = TryArmHypotheses(depth, depth_scale, camera, features, source, pose,
+                                        best_score, best_summary, extra_ms);
+    RestoreAttempt(best_attempt_);
+    summary_ = best_summary;
+    summary_.arm_found = found;
+    summary_.total_ms = frame_ms + extra_ms;
+    RenderPose(pose);
   }
   before_ = previous_;
   previous_ = pose;
@@ -572,10 +702,14 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     recent_discrepancies_.assign(static_cast<std::size_t>(options_.discrepancy_window), 0.0);
   if (recent_uncovered_fractions_.size() != recent_discrepancies_.size())
     recent_uncovered_fractions_.assign(recent_discrepancies_.size(), 0.0);
-  const auto slot = static_cast<std::size_t>(discrepancy_count_ % options_.discrepancy_window);
-  recent_discrepancies_[slot] = summary_.discrepancy_m;
-  recent_uncovered_fractions_[slot] = 1 - summary_.coverage;
-  ++discrepancy_count_;
+  const bool unrecovered = summary_.recovery_attempted && !summary_.recovered;
+  unrecovered_run_ = unrecovered ? unrecovered_run_ + 1 : 0;
+  if (!unrecovered || unrecovered_run_ > options_.max_unrecovered_frames) {
+    const auto slot = static_cast<std::size_t>(discrepancy_count_ % options_.discrepancy_window);
+    recent_discrepancies_[slot] = summary_.discrepancy_m;
+    recent_uncovered_fractions_[slot] = 1 - summary_.coverage;
+    ++discrepancy_count_;
+  }
   return pose;
 }
 
@@ -657,7 +791,7 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
 
   RenderPose(pose);
   summary_.overlap = Overlap();
-  summary_.discrepancy_m = DepthDiscrepancy();
+  summary_.discrepancy_m = DepthDiscrepancy(&summary_.explained);
   summary_.reliable = summary_.overlap >= options_.min_overlap;
   summary_.energy = problem_.Cost(pose);
   summary_.termination = solve.termination;

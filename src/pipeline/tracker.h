@@ -98,6 +98,34 @@ struct TrackerOptions {
   // side looks almost the same turned by 180 degrees; continuity decides).
   std::vector<double> recovery_yaw_offsets_rad = {0.0, 0.4363323129985824, -0.4363323129985824};
   double recovery_yaw_penalty_m = 0.01;
+  // Recovery of a lost arm (one hanging in front of the torso while the person holds it up, or
+  // hidden behind the body where nothing pulls it out): from the best hypothesis, each upper arm
+  // in turn is set to these elevations above horizontal in the body's frontal plane and to these
+  // forward swings from its rest direction, the forearm straight. Each is only rendered and
+  // scored (depth discrepancy); the best, when it scores better than the pose as it is, is
+  // tracked as one more hypothesis. Empty lists disable it.
+  std::vector<double> recovery_arm_elevations_rad = {-1.309, -1.047, -0.785, -0.524, -0.262, 0.0,
+                                                     0.262,  0.524,  0.785,  1.047,  1.309};
+  std::vector<double> recovery_arm_forward_rad = {0.873, 1.571};
+  // A tracked arm hypothesis wins only when its discrepancy plus this much per metre of the
+  // joints' mean motion from the previous frame beats the best other hypothesis: in a side view
+  // either arm can explain the near arm's data, and a swapped pair scores about the same.
+  double recovery_arm_motion_penalty = 0.05;
+  // ... and only when it explains at least this much more of the person mask (TrackerSummary::
+  // explained): the point is to find the data of a lost arm, and an arm moved out of sight
+  // behind the torso lowers the discrepancy too, with nothing to say that it is there.
+  double recovery_arm_min_explained_gain = 0.02;
+  // A failed frame that no hypothesis recovered does not enter the recent discrepancy and
+  // uncovered-fraction medians (else a limb lost for a few frames becomes the new normal and is
+  // never looked for again), for at most this many frames in a row, after which the medians
+  // follow the data again (a lasting change of the scene is not a failure). 0 = every frame
+  // enters.
+  int max_unrecovered_frames = 30;
+  // Every this many frames without a failure, while more than min_uncovered_fraction of the
+  // person mask is uncovered, the arm hypotheses are tried as well (an arm drifting off slowly,
+  // or hidden for a while and seen again, never makes the uncovered fraction jump). 0 = only on
+  // a failure.
+  int arm_check_interval = 5;
   // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
   // match d pixels away and a surface match d metres from its plane, so that a few far matches
   // (a limb matched to the wrong edge) cannot outweigh the prior and the rest of the body.
@@ -143,12 +171,17 @@ struct TrackerSummary {
   bool swapped_landmarks = false;  // the features' left/right labels were swapped (facing away)
   // Mean truncated depth error over the pixels the render or the person mask covers (metres).
   double discrepancy_m = 0;
+  // Fraction of the person mask the render covers within half the discrepancy truncation of
+  // the measured depth.
+  double explained = 0;
   // TrackNext: the frame failed (discrepancy or overlap) and was re-tracked from hypotheses;
   // failure_reason says why it failed (empty when it did not), recovered whether the best
   // hypothesis passed.
   bool recovery_attempted = false;
   bool recovered = false;
   std::string failure_reason;
+  // A periodic arm check (TrackerOptions::arm_check_interval) found a lost arm this frame.
+  bool arm_found = false;
   int surface_correspondences = 0;  // of the last outer iteration
   int contour_correspondences = 0;
   // Per-stage wall time (ms).
@@ -193,6 +226,8 @@ class Tracker {
   void StartSequence() {
     history_ = 0;
     discrepancy_count_ = 0;
+    unrecovered_run_ = 0;
+    frames_since_arm_check_ = 0;
   }
   // Continues the sequence from `pose` as the previous frame's pose (no velocity), keeping the
   // recent discrepancies: resuming after a gap, or a test of the failure handling.
@@ -235,7 +270,7 @@ class Tracker {
   // grid_* of the current depth_contour_.
   void BuildContourGrid();
   double Overlap();  // also sets summary_.coverage
-  double DepthDiscrepancy() const;
+  double DepthDiscrepancy(double* explained = nullptr) const;
   // failure_reason of the current summary_, or "" when the frame was tracked.
   std::string FailureReason() const;
   // previous_ turned about `up` by `yaw_rad` about its torso landmark.
@@ -308,6 +343,23 @@ class Tracker {
   double recent_median_ = 0;
   std::vector<double> recent_uncovered_fractions_;
   double recent_uncovered_ = 0;
+  int unrecovered_run_ = 0;  // failed frames in a row that no hypothesis recovered
+  // The recovery's arm hypotheses: arm_starts_ of one side, arm_bones_ (upper arm, forearm) per
+  // side, -1 when the model lacks them.
+  void ArmHypotheses(const Eigen::VectorXd& pose, int side);
+  // Tracks the best arm hypothesis of each side from `pose` (the frame's best so far, whose
+  // attempt is in best_attempt_) and keeps it in pose / best_score / best_summary /
+  // best_attempt_ when it wins; true when one did. extra_ms accumulates the tracking time.
+  bool TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_scale,
+                        const PinholeCamera& camera, const FeatureObservations* features,
+                        const std::string& source, Eigen::VectorXd& pose, double& best_score,
+                        TrackerSummary& best_summary, double& extra_ms);
+  int frames_since_arm_check_ = 0;
+  std::vector<Eigen::VectorXd> arm_starts_;
+  Eigen::VectorXd previous_landmarks_;
+  // Mean distance (metres) of the skinner's landmarks from previous_landmarks_.
+  double LandmarkMotion();
+  int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
   // TrackNext's history: the last two poses (history_ of them valid).
   Eigen::VectorXd previous_;
   Eigen::VectorXd before_;

@@ -13,6 +13,7 @@
 
 #include "model/default_model.h"
 #include "pipeline/session.h"
+#include "sim/motion.h"
 #include "sim/simulator.h"
 
 namespace bodies {
@@ -218,6 +219,64 @@ TEST(Tracker, DetectsALostPoseAndRecoversFromTheRestPoseHypothesis) {
   // one tried.
   std::printf("surface matches over 3 cm off the kept pose: %.1f %%\n", 100 * far);
   EXPECT_LT(far, 0.05);  // 2.7 % now; 8.8 % with the last hypothesis's matches
+}
+
+// Tracks frames 0..13 from depth alone (the left arm is raised by then), then continues frame 14
+// from that pose with the left arm lowered back to rest, as when the model lost it, with the
+// turned and rest-pose hypotheses switched off: only the arm hypotheses can find it again.
+double ErrorAfterLosingTheArm(const TrackerOptions& base, TrackerSummary* summary) {
+  const BodyModel& model = DefaultBodyModel();
+  SequenceReader reader(SmallSequence());
+  const SequenceInfo& info = reader.info();
+  TrackerOptions options = base;
+  options.recovery_yaw_offsets_rad.clear();
+  // The lost frame's uncovered fraction does not jump above the recent frames' (the raised arm
+  // was never covered in full at this resolution): the periodic arm check looks every frame.
+  options.arm_check_interval = 1;
+  Tracker tracker(model, ShapeFromGroundTruth(model, SmallSequence()), options);
+  Image<std::uint16_t> depth;
+  Eigen::VectorXd pose;
+  constexpr int kLostFrame = 14;
+  for (int f = 0; f < kLostFrame; ++f) {
+    reader.ReadDepth(f, depth);
+    pose = tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
+  }
+  // Upper arm hanging straight down along the body (the person's left is +X), forearm straight.
+  const auto bone_of = [&](const char* joint) {
+    const int landmark = model.FindLandmark(joint);
+    EXPECT_GE(landmark, 0);
+    return model.landmarks[static_cast<std::size_t>(std::max(landmark, 0))].bone;
+  };
+  const int upper = bone_of("left_shoulder");
+  const int fore = bone_of("left_elbow");
+  const Eigen::Vector3d rest = RestBoneDirection(model, upper);
+  const double down = -std::atan2(rest.y(), rest.x()) - M_PI / 2;
+  pose.segment<3>(PoseColumn(model, upper)) = EulerForRelativeRotation(
+      model, upper, Eigen::AngleAxisd(down, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  pose.segment<3>(PoseColumn(model, fore)).setZero();
+  tracker.ContinueFrom(pose);
+  reader.ReadDepth(kLostFrame, depth);
+  tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
+  *summary = tracker.summary();
+  return FrameJointError(tracker, kLostFrame);
+}
+
+TEST(Tracker, FindsALostArmAgainFromTheArmHypotheses) {
+  TrackerSummary with;
+  const double found = ErrorAfterLosingTheArm(TrackerOptions{}, &with);
+  TrackerOptions no_arms;
+  no_arms.recovery_arm_elevations_rad.clear();
+  no_arms.recovery_arm_forward_rad.clear();
+  TrackerSummary without;
+  const double lost = ErrorAfterLosingTheArm(no_arms, &without);
+  std::printf(
+      "arm lowered: %.1f mm with the arm hypotheses (%s, coverage %.3f), %.1f mm without "
+      "(coverage %.3f, discrepancy %.1f mm)\n",
+      1000 * found, with.failure_reason.c_str(), with.coverage, 1000 * lost, without.coverage,
+      1000 * without.discrepancy_m);
+  EXPECT_TRUE(with.recovery_attempted || with.arm_found);
+  EXPECT_LT(found, 0.03);
+  EXPECT_GT(lost, found + 0.02);
 }
 
 TEST(Tracker, RejectsInvalidOptions) {
