@@ -408,8 +408,17 @@ void Tracker::FindContourCorrespondences() {
     const Eigen::Vector2d normal = p.normal.cast<double>().normalized();
     const double distance = normal.dot(s.pixel.cast<double>() - p.pixel.cast<double>()) /
                             options_.contour_robust_scale_px;
-    contour_matches_.push_back(
-        {s.vertex, p.pixel.cast<double>(), normal, 1.0 / (1.0 + distance * distance)});
+    // The vertex stands for the render's boundary pixels that show it, which lie where the
+    // depth contour's pixels lie on the data (the outermost pixels inside the outline); the
+    // vertex itself is up to half a triangle inside. The target moves by that offset, so that
+    // the residual compares boundary pixels with boundary pixels and the vertex only carries
+    // the Jacobian.
+    Eigen::Vector2d target = p.pixel.cast<double>();
+    if (options_.contour_rim_offset) {
+      const Eigen::Vector3d v = posed_.segment<3>(3 * s.vertex);
+      if (v.z() > 0) target -= s.pixel.cast<double>() - camera_.Project(v);
+    }
+    contour_matches_.push_back({s.vertex, target, normal, 1.0 / (1.0 + distance * distance)});
   }
 }
 
@@ -506,19 +515,22 @@ Eigen::VectorXd Tracker::TurnedPose(const Eigen::VectorXd& pose, const Eigen::Ve
 }
 
 void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
-  arm_starts_.clear();
+  num_arm_starts_ = 0;
   const int upper = arm_bones_[side][0];
   const int fore = arm_bones_[side][1];
   const int upper_column = upper >= 0 ? PoseColumn(model_, upper) : -1;
   if (upper_column < 0) return;
+  // Sized once: the starts are overwritten in place, no allocation per frame.
+  arm_starts_.resize(options_.recovery_arm_elevations_rad.size() +
+                     options_.recovery_arm_forward_rad.size());
   const int fore_column = fore >= 0 ? PoseColumn(model_, fore) : -1;
   // The model's +X is the person's left, +Z forward (sim/motion.h).
   const double lateral = side == 0 ? 1.0 : -1.0;
   const Eigen::Vector3d rest = RestBoneDirection(model_, upper);
   const double rest_elevation = std::atan2(rest.y(), std::abs(rest.x()));
   const auto add = [&](const Eigen::Matrix3d& relative) {
-    arm_starts_.push_back(pose);
-    Eigen::VectorXd& start = arm_starts_.back();
+    Eigen::VectorXd& start = arm_starts_[num_arm_starts_++];
+    start = pose;
     start.segment<3>(upper_column) = EulerForRelativeRotation(model_, upper, relative);
     if (fore_column >= 0) start.segment<3>(fore_column).setZero();
   };
@@ -551,13 +563,13 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
   for (int side = 0; side < 2; ++side) {
     RestoreAttempt(best_attempt_);  // the best hypothesis' person mask scores the renders
     ArmHypotheses(pose, side);
-    if (arm_starts_.empty()) continue;
+    if (num_arm_starts_ == 0) continue;
     RenderPose(pose);
     double explained = 0;
     double best_render = DepthDiscrepancy(&explained);
     const double min_explained = explained + options_.recovery_arm_min_explained_gain;
     int best_start = -1;
-    for (std::size_t h = 0; h < arm_starts_.size(); ++h) {
+    for (std::size_t h = 0; h < num_arm_starts_; ++h) {
       RenderPose(arm_starts_[h]);
       const double render = DepthDiscrepancy(&explained);
       if (render < best_render && explained >= min_explained) {

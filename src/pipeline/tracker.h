@@ -58,6 +58,10 @@ struct TrackerOptions {
   // Contour matching (§2.4): nearest depth-contour pixel within this distance whose 2D normal is
   // within this angle of the silhouette vertex's.
   double max_contour_distance_px = 20.0;
+  // The contour match's target is moved by the offset between the silhouette vertex's boundary
+  // pixels and the vertex's own projection (FindContourCorrespondences): false matches the
+  // vertex itself to the depth contour, as the paper's Eq. 3 reads.
+  bool contour_rim_offset = true;
   double max_contour_normal_angle_rad = 0.78539816339744831;  // 45 degrees
   // Outlier gate (the simulated and real skeleton trackers jump now and then): a feature farther
   // than this from the previous pose's joint is dropped for the frame. 0 = keep every feature.
@@ -344,8 +348,8 @@ class Tracker {
   std::vector<double> recent_uncovered_fractions_;
   double recent_uncovered_ = 0;
   int unrecovered_run_ = 0;  // failed frames in a row that no hypothesis recovered
-  // The recovery's arm hypotheses: arm_starts_ of one side, arm_bones_ (upper arm, forearm) per
-  // side, -1 when the model lacks them.
+  // The recovery's arm hypotheses of one side (ArmHypotheses), and arm_bones_ (upper arm,
+  // forearm) per side, -1 when the model lacks them.
   void ArmHypotheses(const Eigen::VectorXd& pose, int side);
   // Tracks the best arm hypothesis of each side from `pose` (the frame's best so far, whose
   // attempt is in best_attempt_) and keeps it in pose / best_score / best_summary /
@@ -355,7 +359,8 @@ class Tracker {
                         const std::string& source, Eigen::VectorXd& pose, double& best_score,
                         TrackerSummary& best_summary, double& extra_ms);
   int frames_since_arm_check_ = 0;
-  std::vector<Eigen::VectorXd> arm_starts_;
+  std::vector<Eigen::VectorXd> arm_starts_;  // the first num_arm_starts_ are this side's
+  std::size_t num_arm_starts_ = 0;
   Eigen::VectorXd previous_landmarks_;
   // Mean distance (metres) of the skinner's landmarks from previous_landmarks_.
   double LandmarkMotion();

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model/default_model.h"
+#include "model/skinning.h"
 #include "pipeline/session.h"
 #include "sim/motion.h"
 #include "sim/simulator.h"
@@ -277,6 +278,63 @@ TEST(Tracker, FindsALostArmAgainFromTheArmHypotheses) {
   EXPECT_TRUE(with.recovery_attempted || with.arm_found);
   EXPECT_LT(found, 0.03);
   EXPECT_GT(lost, found + 0.02);
+}
+
+// Mean signed contour residual m^T (pi(v) - u) (pixels) of the matches found at the TRUE pose of
+// a noise-free frame (one outer iteration: its matches are those of the start pose), with the
+// free-space matches off. The render and the depth map then have the same boundary pixels.
+double MeanContourResidualAtTheTruth(bool rim_offset) {
+  const BodyModel& model = DefaultBodyModel();
+  static const std::string folder = [] {
+    static const fs::path dir =
+        fs::temp_directory_path() / ("bodies_tracker_test_ideal_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    std::atexit([] { fs::remove_all(dir); });
+    SimulatorOptions o;
+    o.seed = 5;
+    o.frames = 1;
+    o.noise = false;
+    o.rgb = false;
+    SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
+    return dir.string();
+  }();
+  SequenceReader reader(folder);
+  const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
+  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
+  const auto values = nlohmann::json::parse(in)["frames"][0]["pose"].get<std::vector<double>>();
+  const Eigen::VectorXd truth =
+      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  TrackerOptions options;
+  options.outer_iterations = 1;
+  options.free_space_min_px = 1e9;
+  options.contour_rim_offset = rim_offset;
+  Tracker tracker(model, shape, options);
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(0, depth);
+  tracker.TrackFrame(depth, reader.info().depth_scale, reader.info().camera, nullptr, truth, false);
+  Skinner skinner(model);
+  skinner.SetShape(shape);
+  skinner.SetPose(truth);
+  Eigen::VectorXd posed;
+  skinner.PoseVertices(posed);
+  double sum = 0;
+  for (const ContourCorrespondence& c : tracker.contour_matches())
+    sum += c.normal.dot(reader.info().camera.Project(posed.segment<3>(3 * c.vertex)) - c.pixel);
+  EXPECT_GT(tracker.contour_matches().size(), 100u);
+  return sum / static_cast<double>(std::max<std::size_t>(tracker.contour_matches().size(), 1));
+}
+
+// A silhouette vertex lies up to half a triangle inside the render's outline, so matching the
+// vertex itself to the depth contour pulls the body outwards (girths +0.5 cm at near-true poses
+// on MakeHuman, bench/shape_bias); with the rim offset the residual at the truth is near zero.
+TEST(Tracker, ContourMatchesCompareBoundaryPixelsNotVerticesInsideThem) {
+  const double with = MeanContourResidualAtTheTruth(true);
+  const double without = MeanContourResidualAtTheTruth(false);
+  std::printf("mean contour residual at the true pose: %.2f px with the rim offset, %.2f without\n",
+              with, without);
+  // Measured (default model, 640x480): -0.16 px with, -0.36 px without.
+  EXPECT_LT(std::abs(with), 0.25);
+  EXPECT_LT(without, with - 0.1);
 }
 
 TEST(Tracker, RejectsInvalidOptions) {
