@@ -431,33 +431,45 @@ TEST(Modeler, L1IsSparserThanL2AndKeepsWeightsInTheBox) {
   }
 }
 
+// The cylinder seen perfectly for kFramesBefore frames with shape `before`, then kFramesAfter
+// frames with `after` (the tests of online against offline accumulation).
+constexpr int kFramesBefore = 10;
+constexpr int kFramesAfter = 3;
+struct ShapeChange {
+  BodyModel model = MakeCylinderModel();
+  Eigen::VectorXd pose = [this] {
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(model.pose_size());
+    p.head<3>() = Eigen::Vector3d(0, -0.4, 2.5);
+    return p;
+  }();
+  Eigen::VectorXd before = Eigen::Vector2d(0.2, 0.3);
+  Eigen::VectorXd after = Eigen::Vector2d(0.7, 0.3);
+  std::vector<SurfaceCorrespondence> data_before = PerfectSurface(model, pose, before);
+  std::vector<SurfaceCorrespondence> data_after = PerfectSurface(model, pose, after);
+  const std::vector<SurfaceCorrespondence>& DataAt(int t) const {
+    return t < kFramesBefore ? data_before : data_after;
+  }
+};
+
 TEST(Modeler, OnlineFollowsAChangeOfTheDataFasterThanOffline) {
-  const BodyModel model = MakeCylinderModel();
-  Eigen::VectorXd pose = Eigen::VectorXd::Zero(model.pose_size());
-  pose.head<3>() = Eigen::Vector3d(0, -0.4, 2.5);
-  const Eigen::VectorXd before = Eigen::Vector2d(0.2, 0.3);
-  const Eigen::VectorXd after = Eigen::Vector2d(0.7, 0.3);
-  const std::vector<SurfaceCorrespondence> data_before = PerfectSurface(model, pose, before);
-  const std::vector<SurfaceCorrespondence> data_after = PerfectSurface(model, pose, after);
-  constexpr int kFramesBefore = 10;
-  constexpr int kFramesAfter = 3;
+  const ShapeChange c;
+  const BodyModel& model = c.model;
   double error[2];
   for (const double decay : {1.0, 0.5}) {
     Modeler modeler(model, L2Options(decay, 0.0));
     Skinner skinner(model);
-    skinner.SetPose(pose);
+    skinner.SetPose(c.pose);
     for (int t = 0; t < kFramesBefore + kFramesAfter; ++t) {
       skinner.SetShape(modeler.shape());
-      ASSERT_TRUE(modeler.AddFrame(skinner, t < kFramesBefore ? data_before : data_after, {},
-                                   PinholeCamera{}));
+      ASSERT_TRUE(modeler.AddFrame(skinner, c.DataAt(t), {}, PinholeCamera{}));
       modeler.Solve();
     }
     EXPECT_EQ(modeler.num_frames(), kFramesBefore + kFramesAfter);
-    error[decay < 1 ? 1 : 0] = (modeler.shape() - after).norm();
+    error[decay < 1 ? 1 : 0] = (modeler.shape() - c.after).norm();
   }
   // Offline weighs all 13 frames alike: about 3/13 of the way to the new shape. Online at
   // gamma = 0.5 gives the last 3 frames (1 + 0.5 + 0.25) / 2 = 7/8 of the weight.
-  const double change = (after - before).norm();
+  const double change = (c.after - c.before).norm();
   EXPECT_GT(error[0], 0.6 * change);
   EXPECT_LT(error[1], 0.2 * change);
 }
@@ -466,34 +478,27 @@ TEST(Modeler, OnlineFollowsAChangeOfTheDataFasterThanOffline) {
 // online solve had then), SolveOverAllFrames() is the minimiser of their plain mean, the shape
 // the offline accumulation gives from the same linearisations, not the recent frames' shape.
 TEST(Modeler, SolveOverAllFramesWeighsEveryFrameAlikeOnline) {
-  const BodyModel model = MakeCylinderModel();
-  Eigen::VectorXd pose = Eigen::VectorXd::Zero(model.pose_size());
-  pose.head<3>() = Eigen::Vector3d(0, -0.4, 2.5);
-  const Eigen::VectorXd before = Eigen::Vector2d(0.2, 0.3);
-  const Eigen::VectorXd after = Eigen::Vector2d(0.7, 0.3);
-  const std::vector<SurfaceCorrespondence> data_before = PerfectSurface(model, pose, before);
-  const std::vector<SurfaceCorrespondence> data_after = PerfectSurface(model, pose, after);
-  constexpr int kFramesBefore = 10;
-  constexpr int kFramesAfter = 3;
+  const ShapeChange c;
+  const BodyModel& model = c.model;
   Modeler online(model, L2Options(0.5, 0.0));
   Modeler offline(model, L2Options(1.0, 0.0));
   Skinner skinner(model);
-  skinner.SetPose(pose);
+  skinner.SetPose(c.pose);
   for (int t = 0; t < kFramesBefore + kFramesAfter; ++t) {
     skinner.SetShape(online.shape());
-    const auto& data = t < kFramesBefore ? data_before : data_after;
+    const auto& data = c.DataAt(t);
     ASSERT_TRUE(online.AddFrame(skinner, data, {}, PinholeCamera{}));
     ASSERT_TRUE(offline.AddFrame(skinner, data, {}, PinholeCamera{}));
     online.Solve();
   }
   const Eigen::VectorXd recent = online.shape();
-  EXPECT_LT((recent - after).norm(), 0.2 * (after - before).norm());
+  EXPECT_LT((recent - c.after).norm(), 0.2 * (c.after - c.before).norm());
   offline.SetShape(recent);
   const Eigen::VectorXd expected = offline.Solve();
   const Eigen::VectorXd all = online.SolveOverAllFrames();
   EXPECT_LT((all - expected).norm(), 1e-6);
   // 10 of 13 frames show `before`: the plain mean's minimiser lies 3/13 of the way to `after`.
-  const Eigen::VectorXd mean = before + (3.0 / 13.0) * (after - before);
+  const Eigen::VectorXd mean = c.before + (3.0 / 13.0) * (c.after - c.before);
   EXPECT_LT((all - mean).norm(), 0.02);
   EXPECT_EQ(online.shape(), all);
   online.Reset();
