@@ -59,9 +59,13 @@ struct TrackerOptions {
   // within this angle of the silhouette vertex's.
   double max_contour_distance_px = 20.0;
   // The contour match's target is moved by the offset between the silhouette vertex's boundary
-  // pixels and the vertex's own projection (FindContourCorrespondences): false matches the
-  // vertex itself to the depth contour, as the paper's Eq. 3 reads.
-  bool contour_rim_offset = true;
+  // pixels and the vertex's own projection (FindContourCorrespondences); false matches the
+  // vertex itself to the depth contour, as the paper's Eq. 3 reads. Off by default: it removes
+  // the limbs' bias but moves every girth of the full fit by -1.5 to -3 cm (16 MakeHuman
+  // macro+measure turns, mean |error| of chest / waist / hips / thigh / upper arm in cm: with
+  // landmarks 0.91 / 1.42 / 1.66 / 1.20 / 1.17 off, 1.68 / 1.36 / 1.58 / 0.63 / 0.44 on; depth
+  // only 1.53 / 1.12 / 1.66 / 0.69 / 1.50 off, 2.71 / 2.46 / 3.68 / 1.36 / 0.47 on).
+  bool contour_rim_offset = false;
   double max_contour_normal_angle_rad = 0.78539816339744831;  // 45 degrees
   // Outlier gate (the simulated and real skeleton trackers jump now and then): a feature farther
   // than this from the previous pose's joint is dropped for the frame. 0 = keep every feature.
