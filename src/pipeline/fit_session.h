@@ -77,7 +77,6 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
 std::vector<std::pair<int, int>> SkeletonLengthPairs(const BodyModel& model);
 Eigen::VectorXd ShapeFromSkeletonLengths(const BodyModel& model,
                                          const std::vector<double>& lengths);
-// The median over the landmark frames of each SkeletonLengthPairs distance (-1 where never seen).
 // The contour matches whose depth-contour pixel lies on the person's outline (a pixel of its
 // 8-neighbourhood off the mask, or off the image); the mesh silhouette is the outer outline only,
 // and a match to an inner depth edge (an arm in front of the chest) pulls the outline inwards.
@@ -87,6 +86,7 @@ void OutlineContourMatches(const Image<std::uint8_t>& mask,
 // The mean skeleton scaled so that the body is stature_m tall, fitted like the skeleton lengths
 // (zeros for a stature <= 0).
 Eigen::VectorXd ShapeFromStature(const BodyModel& model, double stature_m);
+// The median over the landmark frames of each SkeletonLengthPairs distance (-1 where never seen).
 std::vector<double> MedianFeatureLengths(const BodyModel& model, const LandmarksFile& landmarks);
 
 }  // namespace bodies

@@ -42,8 +42,8 @@ struct FitOptions {
   // accumulated, so one noisy frame does not set it).
   int warmup_frames = 5;
   // Online: the shape reported at the end minimises the modelling energy over every used frame
-  // after the warm-up (gamma = 1), not only the last ~1 / (1 - gamma) frames the tracked shape
-  // follows.
+  // (gamma = 1, Modeler::SolveOverAllFrames), not only the last ~1 / (1 - gamma) frames the
+  // tracked shape follows.
   bool final_shape_from_all_frames = true;
   // The shape fit uses only the contour matches on the person's outline (OutlineContourMatches),
   // not inner depth edges.

@@ -120,23 +120,28 @@ void Relinearize(Modeler& modeler, Skinner& skinner, std::span<const SurfaceCorr
   }
 }
 
+// The cylinder with 4 bumps in a bent pose, seen perfectly with a known shape.
+struct BumpsSeen {
+  BodyModel model = CylinderWithBumps(4);
+  Eigen::VectorXd truth = (Eigen::VectorXd(6) << 0.3, 0.7, 0.2, 0.55, 0.8, 0.4).finished();
+  Eigen::VectorXd pose = BentPose(model);
+  std::vector<SurfaceCorrespondence> surface = PerfectSurface(model, pose, truth);
+};
+
 TEST(Modeler, PerfectSurfaceDataRecoversTheShape) {
-  const BodyModel model = CylinderWithBumps(4);
-  Eigen::VectorXd truth(model.num_shapes());
-  truth << 0.3, 0.7, 0.2, 0.55, 0.8, 0.4;
-  const Eigen::VectorXd pose = BentPose(model);
-  const std::vector<SurfaceCorrespondence> surface = PerfectSurface(model, pose, truth);
+  const BumpsSeen seen;
   for (const ShapeSolverMethod method :
        {ShapeSolverMethod::kGaussNewton, ShapeSolverMethod::kProjectedSor}) {
     ModelerOptions options = L2Options(1.0, 0.0);
     options.solver.method = method;
-    Modeler modeler(model, options);
-    Skinner skinner(model);
-    skinner.SetPose(pose);  // and the mean shape, s = 0
-    Relinearize(modeler, skinner, surface, {}, 3);
+    Modeler modeler(seen.model, options);
+    Skinner skinner(seen.model);
+    skinner.SetPose(seen.pose);  // and the mean shape, s = 0
+    Relinearize(modeler, skinner, seen.surface, {}, 3);
     // The surface residuals are affine in s (fixed pose): the first solve is already exact, up
     // to the conditioning of A (1e-4 is far above the rounding of 3,000 residuals).
-    EXPECT_LT((modeler.shape() - truth).cwiseAbs().maxCoeff(), 1e-4) << modeler.shape().transpose();
+    EXPECT_LT((modeler.shape() - seen.truth).cwiseAbs().maxCoeff(), 1e-4)
+        << modeler.shape().transpose();
     EXPECT_LT(modeler.last_frame().cost, 1e-20);
   }
 }
@@ -168,22 +173,18 @@ std::vector<ContourCorrespondence> SideContour(const BodyModel& model, const Eig
 // makes the fit pick a wrong shape to reach the data; with the pose correction eliminated
 // (pose_damping > 0), the frame's own data move the body back and the shape comes out right.
 TEST(Modeler, EliminatingThePoseRemovesTheBiasOfAnOffsetPose) {
-  const BodyModel model = CylinderWithBumps(4);
-  Eigen::VectorXd truth(model.num_shapes());
-  truth << 0.3, 0.7, 0.2, 0.55, 0.8, 0.4;
-  const Eigen::VectorXd pose = BentPose(model);
-  const std::vector<SurfaceCorrespondence> surface = PerfectSurface(model, pose, truth);
-  Eigen::VectorXd tracked = pose;
+  const BumpsSeen seen;
+  Eigen::VectorXd tracked = seen.pose;
   tracked.head<3>() += Eigen::Vector3d(0.004, -0.01, -0.02);
   double errors[2];
   for (const double damping : {0.0, 1.0}) {
     ModelerOptions options = L2Options(1.0, 0.0);
     options.pose_damping = damping;
-    Modeler modeler(model, options);
-    Skinner skinner(model);
+    Modeler modeler(seen.model, options);
+    Skinner skinner(seen.model);
     skinner.SetPose(tracked);
-    Relinearize(modeler, skinner, surface, {}, 3);
-    errors[damping > 0] = (modeler.shape() - truth).cwiseAbs().maxCoeff();
+    Relinearize(modeler, skinner, seen.surface, {}, 3);
+    errors[damping > 0] = (modeler.shape() - seen.truth).cwiseAbs().maxCoeff();
   }
   std::printf("largest weight error: %.4f with the pose held, %.6f with it eliminated\n", errors[0],
               errors[1]);
@@ -266,25 +267,24 @@ void ExpectLinearizationMatchesFiniteDifferences(
   // against rounding of metre-sized coordinates (1e-16 / 1e-5).
   const double h = 1e-5;
   const Eigen::VectorXd r0 = Residuals(model, pose, shape0, options, surface, contour);
-  Eigen::MatrixXd jacobian(r0.size(), model.num_shapes());
-  for (int k = 0; k < model.num_shapes(); ++k) {
-    Eigen::VectorXd plus = shape0, minus = shape0;
+  // d residuals / d at[k], with `residuals` evaluated at `at` moved by +-h along k.
+  const auto central = [h](const Eigen::VectorXd& at, int k, const auto& residuals) {
+    Eigen::VectorXd plus = at, minus = at;
     plus[k] += h;
     minus[k] -= h;
-    jacobian.col(k) = (Residuals(model, pose, plus, options, surface, contour) -
-                       Residuals(model, pose, minus, options, surface, contour)) /
-                      (2 * h);
-  }
+    return Eigen::VectorXd((residuals(plus) - residuals(minus)) / (2 * h));
+  };
+  const auto at_shape = [&](const Eigen::VectorXd& s) {
+    return Residuals(model, pose, s, options, surface, contour);
+  };
+  const auto at_pose = [&](const Eigen::VectorXd& p) {
+    return Residuals(model, p, shape0, options, surface, contour);
+  };
+  Eigen::MatrixXd jacobian(r0.size(), model.num_shapes());
+  for (int k = 0; k < model.num_shapes(); ++k) jacobian.col(k) = central(shape0, k, at_shape);
   const int np = pose_damping > 0 ? model.pose_size() : 0;
   Eigen::MatrixXd d_pose(r0.size(), np);
-  for (int k = 0; k < np; ++k) {
-    Eigen::VectorXd plus = pose, minus = pose;
-    plus[k] += h;
-    minus[k] -= h;
-    d_pose.col(k) = (Residuals(model, plus, shape0, options, surface, contour) -
-                     Residuals(model, minus, shape0, options, surface, contour)) /
-                    (2 * h);
-  }
+  for (int k = 0; k < np; ++k) d_pose.col(k) = central(pose, k, at_pose);
   Eigen::MatrixXd jtj = jacobian.transpose() * jacobian;
   Eigen::VectorXd jtr = jacobian.transpose() * r0;
   double cost = r0.squaredNorm();
