@@ -53,6 +53,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "contour_rim_offset", &t.contour_rim_offset},
       {"tracker", "recovery_arm_motion_penalty", &t.recovery_arm_motion_penalty},
       {"tracker", "recovery_arm_min_explained_gain", &t.recovery_arm_min_explained_gain},
+      {"tracker", "recovery_arm_screen_tolerance_m", &t.recovery_arm_screen_tolerance_m},
       {"tracker", "contour_robust_scale_px", &t.contour_robust_scale_px},
       {"tracker", "surface_robust_scale_m", &t.surface_robust_scale_m},
       {"tracker", "free_space_min_px", &t.free_space_min_px},

@@ -62,6 +62,7 @@ void TrackerOptions::Check() const {
   require(recovery_arm_motion_penalty >= 0, "recovery_arm_motion_penalty must be >= 0");
   require(recovery_arm_min_explained_gain >= 0 && recovery_arm_min_explained_gain <= 1,
           "recovery_arm_min_explained_gain must be in [0, 1]");
+  require(recovery_arm_screen_tolerance_m > 0, "recovery_arm_screen_tolerance_m must be > 0");
   for (const double a : recovery_arm_elevations_rad)
     require(std::isfinite(a) && std::abs(a) <= M_PI / 2,
             "recovery_arm_elevations_rad must be in [-pi/2, pi/2]");
@@ -440,12 +441,13 @@ double Tracker::Overlap() {
   return rendered > 0 ? static_cast<double>(on_mask) / rendered : 0.0;
 }
 
-double Tracker::DepthDiscrepancy(double* explained) const {
+double Tracker::DepthDiscrepancy(double* explained, double explained_tolerance_m) const {
   // Symmetric: a model off the person (render without mask) and a person the model misses (mask
   // without render) both cost the truncation, so the score does not reward a shrinking overlap.
   const float truncation = static_cast<float>(options_.discrepancy_truncation_m);
   const Image<float>& observed = points_.depth_m();
-  const float tolerance = 0.5f * truncation;
+  const float tolerance =
+      explained_tolerance_m > 0 ? static_cast<float>(explained_tolerance_m) : 0.5f * truncation;
   double sum = 0;
   int count = 0;
   int person_count = 0;
@@ -555,8 +557,9 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
                                const PinholeCamera& camera, const FeatureObservations* features,
                                const std::string& source, Eigen::VectorXd& pose, double& best_score,
                                TrackerSummary& best_summary, double& extra_ms) {
-  // A lost arm: the pose with one upper arm moved, scored by a render alone; the best of each
-  // side that beats the pose as it is gets tracked.
+  // A lost arm: the pose with one upper arm moved, scored by a render alone; per side, the
+  // hypothesis that explains the largest part of the person mask gets tracked when that part is
+  // large enough more than the pose as it is explains.
   skinner_.SetPose(previous_);
   skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
   bool found = false;
@@ -566,14 +569,14 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
     if (num_arm_starts_ == 0) continue;
     RenderPose(pose);
     double explained = 0;
-    double best_render = DepthDiscrepancy(&explained);
-    const double min_explained = explained + options_.recovery_arm_min_explained_gain;
+    DepthDiscrepancy(&explained, options_.recovery_arm_screen_tolerance_m);
+    double best_explained = explained + options_.recovery_arm_min_explained_gain;
     int best_start = -1;
     for (std::size_t h = 0; h < num_arm_starts_; ++h) {
       RenderPose(arm_starts_[h]);
-      const double render = DepthDiscrepancy(&explained);
-      if (render < best_render && explained >= min_explained) {
-        best_render = render;
+      DepthDiscrepancy(&explained, options_.recovery_arm_screen_tolerance_m);
+      if (explained >= best_explained) {
+        best_explained = explained;
         best_start = static_cast<int>(h);
       }
     }

@@ -110,18 +110,29 @@ struct TrackerOptions {
   // hidden behind the body where nothing pulls it out): from the best hypothesis, each upper arm
   // in turn is set to these elevations above horizontal in the body's frontal plane and to these
   // forward swings from its rest direction, the forearm straight. Each is only rendered and
-  // scored (depth discrepancy); the best, when it scores better than the pose as it is, is
-  // tracked as one more hypothesis. Empty lists disable it.
+  // scored by the fraction of the person mask it covers within recovery_arm_screen_tolerance_m
+  // of the measured depth; the best, when that is recovery_arm_min_explained_gain above the pose
+  // as it is, is tracked as one more hypothesis. The screening tolerance is loose because a
+  // hypothesis is up to half a grid step off: an arm pointing away from the camera, 10 cm off at
+  // the hand, matched the depth within the 5 cm of TrackerSummary::explained on 0.2 % more of
+  // the mask while its data was 4-6 % of it, and was never tracked. Depth-only frames lost on
+  // the default turn 7 / turn 11 / MakeHuman turn 7 (scripts/eval_tracking.sh): 25 / 53 / 4 when
+  // screened at 0.05 m, 17 / 49 / 1 at 0.15 m. Empty lists disable it.
   std::vector<double> recovery_arm_elevations_rad = {-1.309, -1.047, -0.785, -0.524, -0.262, 0.0,
                                                      0.262,  0.524,  0.785,  1.047,  1.309};
   std::vector<double> recovery_arm_forward_rad = {0.873, 1.571};
+  double recovery_arm_screen_tolerance_m = 0.15;
   // A tracked arm hypothesis wins only when its discrepancy plus this much per metre of the
   // joints' mean motion from the previous frame beats the best other hypothesis: in a side view
-  // either arm can explain the near arm's data, and a swapped pair scores about the same.
-  double recovery_arm_motion_penalty = 0.05;
+  // either arm can explain the near arm's data, and a swapped pair scores about the same. An
+  // arm found again moves its hand and elbow 0.3-0.6 m (a mean landmark motion of 0.07-0.08 m)
+  // for 0.0025 m less discrepancy: 0.05 rejected it, 0.02 takes it (depth-only frames lost on
+  // the default / MakeHuman turn 7: 34 / 14 at 0.05, 17 / 1 at 0.02).
+  double recovery_arm_motion_penalty = 0.02;
   // ... and only when it explains at least this much more of the person mask (TrackerSummary::
-  // explained): the point is to find the data of a lost arm, and an arm moved out of sight
-  // behind the torso lowers the discrepancy too, with nothing to say that it is there.
+  // explained; the screening above uses the same gain): the point is to find the data of a lost
+  // arm, and an arm moved out of sight behind the torso lowers the discrepancy too, with nothing
+  // to say that it is there.
   double recovery_arm_min_explained_gain = 0.02;
   // A failed frame that no hypothesis recovered does not enter the recent discrepancy and
   // uncovered-fraction medians (else a limb lost for a few frames becomes the new normal and is
@@ -278,7 +289,10 @@ class Tracker {
   // grid_* of the current depth_contour_.
   void BuildContourGrid();
   double Overlap();  // also sets summary_.coverage
-  double DepthDiscrepancy(double* explained = nullptr) const;
+  // TrackerSummary::discrepancy_m of the current render and mask; *explained: the fraction of
+  // the mask rendered within explained_tolerance_m of the data (<= 0: TrackerSummary::explained's
+  // half truncation).
+  double DepthDiscrepancy(double* explained = nullptr, double explained_tolerance_m = 0) const;
   // failure_reason of the current summary_, or "" when the frame was tracked.
   std::string FailureReason() const;
   // previous_ turned about `up` by `yaw_rad` about its torso landmark.
