@@ -50,6 +50,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "recovery_yaw_penalty_m", &t.recovery_yaw_penalty_m},
       {"tracker", "max_unrecovered_frames", &t.max_unrecovered_frames},
       {"tracker", "arm_check_interval", &t.arm_check_interval},
+      {"tracker", "first_frame_rest_retrack", &t.first_frame_rest_retrack},
       {"tracker", "contour_rim_offset", &t.contour_rim_offset},
       {"tracker", "recovery_arm_motion_penalty", &t.recovery_arm_motion_penalty},
       {"tracker", "recovery_arm_min_explained_gain", &t.recovery_arm_min_explained_gain},

@@ -621,6 +621,27 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     pose = InitialPose(depth, depth_scale, camera, features, source);
     pose =
         TrackFrame(depth, depth_scale, camera, features, pose, /*with_smoothness=*/false, source);
+    // The first solve moves the root from the blob's centroid (tens of centimetres) and bends
+    // the limbs on the way; tracked again from the root it found with the joints at rest, the
+    // better of the two (depth discrepancy) is kept.
+    if (options_.first_frame_rest_retrack) {
+      const TrackerSummary first = summary_;
+      SaveAttempt(best_attempt_);
+      Eigen::VectorXd rest = pose;
+      rest.tail(rest.size() - 6).setZero();
+      const Eigen::VectorXd again =
+          TrackFrame(depth, depth_scale, camera, features, rest, /*with_smoothness=*/false, source);
+      if (summary_.discrepancy_m < first.discrepancy_m) {
+        summary_.total_ms += first.total_ms;
+        pose = again;
+      } else {
+        const double extra_ms = summary_.total_ms;
+        RestoreAttempt(best_attempt_);
+        summary_ = first;
+        summary_.total_ms += extra_ms;
+        RenderPose(pose);
+      }
+    }
   } else {
     Eigen::VectorXd predicted = previous_;
     // Only the root: the body's global motion is smooth, while extrapolating joint angles would

@@ -145,6 +145,12 @@ struct TrackerOptions {
   // or hidden for a while and seen again, never makes the uncovered fraction jump). 0 = only on
   // a failure.
   int arm_check_interval = 5;
+  // The first frame is tracked a second time from the root the first solve found with every
+  // joint at rest, and the better of the two by depth discrepancy is kept: from the standing
+  // blob's centroid the first solve bends the limbs while it moves the root, and the depth-only
+  // turns started lost (first-frame joint error 5.3 / 18.6 / 5.3 cm on the default turn 11 /
+  // MakeHuman turn 11 / turn 7; 3.8 / 4.9 / 1.7 cm retracked).
+  bool first_frame_rest_retrack = true;
   // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
   // match d pixels away and a surface match d metres from its plane, so that a few far matches
   // (a limb matched to the wrong edge) cannot outweigh the prior and the rest of the body.

@@ -118,9 +118,10 @@ TEST(Tracker, TracksFromDepthAloneWithinThreeCentimetres) {
 }
 
 // Mean 3D error (metres) of the tracker's posed joints against gt.json's frame `index`.
-double FrameJointError(const Tracker& tracker, int index) {
+double FrameJointError(const Tracker& tracker, int index,
+                       const std::string& folder = SmallSequence()) {
   const BodyModel& model = DefaultBodyModel();
-  std::ifstream in(fs::path(SmallSequence()) / "gt" / "gt.json");
+  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
   const nlohmann::json joints = nlohmann::json::parse(in)["frames"][index]["joints_camera"];
   Eigen::VectorXd positions;
   tracker.skinner().LandmarkJacobians(positions, nullptr, nullptr);
@@ -278,6 +279,47 @@ TEST(Tracker, FindsALostArmAgainFromTheArmHypotheses) {
   EXPECT_TRUE(with.recovery_attempted || with.arm_found);
   EXPECT_LT(found, 0.03);
   EXPECT_GT(lost, found + 0.02);
+}
+
+// The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
+// blob, with and without the second solve from the found root with the joints at rest.
+double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
+  const BodyModel& model = DefaultBodyModel();
+  static const std::string folder = [] {
+    static const fs::path dir =
+        fs::temp_directory_path() / ("bodies_tracker_test_start_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    std::atexit([] { fs::remove_all(dir); });
+    SimulatorOptions o;
+    o.seed = 11;
+    o.frames = 1;
+    o.rgb = false;
+    SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
+    return dir.string();
+  }();
+  SequenceReader reader(folder);
+  TrackerOptions options;
+  options.first_frame_rest_retrack = rest_retrack;
+  Tracker tracker(model, ShapeFromGroundTruth(model, folder), options);
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(0, depth);
+  tracker.TrackNext(depth, reader.info().depth_scale, reader.info().camera, nullptr);
+  *summary = tracker.summary();
+  return FrameJointError(tracker, 0, folder);
+}
+
+TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
+  TrackerSummary with;
+  const double retracked = FirstFrameError(true, &with);
+  TrackerSummary without;
+  const double once = FirstFrameError(false, &without);
+  std::printf(
+      "first frame: %.1f mm retracked from rest (discrepancy %.1f mm), %.1f mm once "
+      "(%.1f mm)\n",
+      1000 * retracked, 1000 * with.discrepancy_m, 1000 * once, 1000 * without.discrepancy_m);
+  EXPECT_LE(with.discrepancy_m, without.discrepancy_m);
+  EXPECT_LT(retracked, once - 0.01);
+  EXPECT_LT(retracked, 0.05);
 }
 
 // Mean signed contour residual m^T (pi(v) - u) (pixels) of the matches found at the TRUE pose of
