@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -281,22 +283,33 @@ TEST(Tracker, FindsALostArmAgainFromTheArmHypotheses) {
   EXPECT_GT(lost, found + 0.02);
 }
 
+// A one-frame, full-size simulated sequence of the default model in a temporary folder named
+// after `name` (removed at exit): the frames the single-frame tests below track.
+std::string OneFrameSequence(const std::string& name, std::uint64_t seed, bool noise) {
+  static std::vector<fs::path> folders;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("bodies_tracker_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  if (folders.empty()) {
+    std::atexit([] {
+      for (const fs::path& folder : folders) fs::remove_all(folder);
+    });
+  }
+  folders.push_back(dir);
+  SimulatorOptions o;
+  o.seed = seed;
+  o.frames = 1;
+  o.noise = noise;
+  o.rgb = false;
+  SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
+  return dir.string();
+}
+
 // The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
 // blob, with and without the second solve from the found root with the joints at rest.
 double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
   const BodyModel& model = DefaultBodyModel();
-  static const std::string folder = [] {
-    static const fs::path dir =
-        fs::temp_directory_path() / ("bodies_tracker_test_start_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    std::atexit([] { fs::remove_all(dir); });
-    SimulatorOptions o;
-    o.seed = 11;
-    o.frames = 1;
-    o.rgb = false;
-    SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
-    return dir.string();
-  }();
+  static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
   SequenceReader reader(folder);
   TrackerOptions options;
   options.first_frame_rest_retrack = rest_retrack;
@@ -327,19 +340,7 @@ TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
 // free-space matches off. The render and the depth map then have the same boundary pixels.
 double MeanContourResidualAtTheTruth(bool rim_offset) {
   const BodyModel& model = DefaultBodyModel();
-  static const std::string folder = [] {
-    static const fs::path dir =
-        fs::temp_directory_path() / ("bodies_tracker_test_ideal_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    std::atexit([] { fs::remove_all(dir); });
-    SimulatorOptions o;
-    o.seed = 5;
-    o.frames = 1;
-    o.noise = false;
-    o.rgb = false;
-    SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
-    return dir.string();
-  }();
+  static const std::string folder = OneFrameSequence("ideal", 5, /*noise=*/false);
   SequenceReader reader(folder);
   const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
   std::ifstream in(fs::path(folder) / "gt" / "gt.json");
