@@ -227,7 +227,6 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   if (offline) modeler_options.accumulation.temporal_decay = 1.0;
   Modeler modeler(model, modeler_options);
   modeler.SetShape(result.start_shape);
-
   Eigen::VectorXd shape = result.start_shape;
   Tracker tracker(model, shape, settings.tracker, prior);
 

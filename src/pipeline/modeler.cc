@@ -204,7 +204,9 @@ bool Modeler::AddFrame(const Skinner& skinner, std::span<const SurfaceCorrespond
 
   // Eq. 12-14 in absolute form (ShapeAccumulator); rejects a non-finite linearisation.
   if (!accumulator_.AddLinearization(scratch_, skinner.shape())) return false;
-  all_frames_.AddLinearization(scratch_, skinner.shape());  // finite: accepted above
+  // The plain mean of every frame, when accumulator_ is not that already (finite: accepted).
+  if (options_.accumulation.temporal_decay < 1)
+    all_frames_.AddLinearization(scratch_, skinner.shape());
   std::swap(frame_, scratch_);
   return true;
 }
@@ -217,6 +219,7 @@ const Eigen::VectorXd& Modeler::Solve() {
 }
 
 const Eigen::VectorXd& Modeler::SolveOverAllFrames() {
+  if (options_.accumulation.temporal_decay >= 1) return Solve();
   if (all_frames_.num_frames() == 0) return shape_;
   summary_ = solver_.Solve(all_frames_.quadratic(), shape_);
   return shape_;

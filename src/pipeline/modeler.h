@@ -148,7 +148,8 @@ class Modeler {
   const BodyModel& model_;
   ModelerOptions options_;
   ShapeAccumulator accumulator_;
-  ShapeAccumulator all_frames_;  // gamma = 1 over the same frames (SolveOverAllFrames)
+  // gamma = 1 over the same frames (SolveOverAllFrames); unused when accumulator_ has gamma = 1.
+  ShapeAccumulator all_frames_;
   ShapeSolver solver_;
   ShapeSolverSummary summary_;
   Eigen::VectorXd shape_;

@@ -613,6 +613,14 @@ void Tracker::RestoreAttempt(const Attempt& attempt) {
   contour_matches_.assign(attempt.contour_matches.begin(), attempt.contour_matches.end());
 }
 
+void Tracker::KeepAttempt(const TrackerSummary& summary, double total_ms,
+                          const Eigen::VectorXd& pose) {
+  RestoreAttempt(best_attempt_);
+  summary_ = summary;
+  summary_.total_ms = total_ms;
+  RenderPose(pose);  // leave the skinner and the render at the kept pose
+}
+
 Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double depth_scale,
                                    const PinholeCamera& camera, const FeatureObservations* features,
                                    const std::string& source) {
@@ -631,15 +639,12 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       rest.tail(rest.size() - 6).setZero();
       const Eigen::VectorXd again =
           TrackFrame(depth, depth_scale, camera, features, rest, /*with_smoothness=*/false, source);
+      const double total_ms = first.total_ms + summary_.total_ms;
       if (summary_.discrepancy_m < first.discrepancy_m) {
-        summary_.total_ms += first.total_ms;
         pose = again;
+        summary_.total_ms = total_ms;
       } else {
-        const double extra_ms = summary_.total_ms;
-        RestoreAttempt(best_attempt_);
-        summary_ = first;
-        summary_.total_ms += extra_ms;
-        RenderPose(pose);
+        KeepAttempt(first, total_ms, pose);
       }
     }
   } else {
@@ -706,13 +711,10 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     if (history_ > 0)
       TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_score, best_summary,
                        extra_ms);
-    RestoreAttempt(best_attempt_);
-    summary_ = best_summary;
-    summary_.total_ms = frame_ms + extra_ms;
+    KeepAttempt(best_summary, frame_ms + extra_ms, pose);
     summary_.recovery_attempted = true;
     summary_.recovered = FailureReason().empty();
     summary_.failure_reason = reason;
-    RenderPose(pose);  // leave the skinner and the render at the kept pose
   } else if (history_ > 0 && options_.arm_check_interval > 0 &&
              ++frames_since_arm_check_ >= options_.arm_check_interval &&
              1 - summary_.coverage > options_.min_uncovered_fraction) {
@@ -725,11 +727,8 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     SaveAttempt(best_attempt_);
     const bool found = TryArmHypotheses(depth, depth_scale, camera, features, source, pose,
                                         best_score, best_summary, extra_ms);
-    RestoreAttempt(best_attempt_);
-    summary_ = best_summary;
+    KeepAttempt(best_summary, frame_ms + extra_ms, pose);
     summary_.arm_found = found;
-    summary_.total_ms = frame_ms + extra_ms;
-    RenderPose(pose);
   }
   before_ = previous_;
   previous_ = pose;

@@ -360,6 +360,9 @@ class Tracker {
   };
   void SaveAttempt(Attempt& attempt) const;
   void RestoreAttempt(const Attempt& attempt);
+  // Ends a choice between attempts: best_attempt_'s data and `summary` (with total_ms, the time
+  // of every attempt) become the frame's, the skinner and the render go back to `pose`.
+  void KeepAttempt(const TrackerSummary& summary, double total_ms, const Eigen::VectorXd& pose);
   Attempt best_attempt_;
   Eigen::VectorXd landmarks_;
   FeatureObservations gated_features_;
