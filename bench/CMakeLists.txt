@@ -31,3 +31,8 @@ bodies_set_warnings(track_table2)
 add_executable(shape_bias shape_bias.cc)
 target_link_libraries(shape_bias PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 bodies_set_warnings(shape_bias)
+
+# Not a Google Benchmark: the measurement error of the best in-basis fit to a bumped subject.
+add_executable(basis_floor basis_floor.cc)
+target_link_libraries(basis_floor PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+bodies_set_warnings(basis_floor)

@@ -5,8 +5,11 @@
 // girths away from the truth at near-true poses is biased.
 //
 // Usage: shape_bias SEQ --model SPEC [--basis NAME] [--reg W] [--contour-weight W] [--frames N]
+//                   [--config FILE]   (a `bodies fit --config` file, applied before the flags)
+//                   [--track-with RESULT]  (track with that fit's shape instead of the truth)
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -23,8 +26,8 @@
 
 int main(int argc, char** argv) {
   CLI::App app("Measurement bias of each modelling term at near-true poses");
-  std::string sequence, spec = "default", basis;
-  double reg = 1e-4, contour_weight = -1;
+  std::string sequence, spec = "default", basis, config, track_with;
+  double reg = -1, contour_weight = -1;
   int frames = 0;
   app.add_option("sequence", sequence)->required();
   app.add_option("--model", spec);
@@ -32,6 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--reg", reg);
   app.add_option("--contour-weight", contour_weight);
   app.add_option("--frames", frames);
+  app.add_option("--config", config);
+  app.add_option("--track-with", track_with);
   CLI11_PARSE(app, argc, argv);
   try {
     using namespace bodies;
@@ -40,10 +45,17 @@ int main(int argc, char** argv) {
     SequenceReader reader(sequence);
     FitSessionOptions options;
     options.fixed_shape = truth;
+    if (!track_with.empty()) {
+      std::ifstream file(track_with);
+      const nlohmann::json result = nlohmann::json::parse(file);
+      for (int k = 0; k < model.num_shapes(); ++k)
+        (*options.fixed_shape)[k] = result["shape"][model.blendshape_names[k]].get<double>();
+    }
     options.max_frames = frames;
+    if (!config.empty()) LoadFitConfig(config, &options.settings);
     ModelerOptions modeler_options = options.settings.modeler;
     modeler_options.accumulation.temporal_decay = 1.0;
-    modeler_options.solver.regularization_weight = reg;
+    if (reg >= 0) modeler_options.solver.regularization_weight = reg;
     if (contour_weight >= 0) modeler_options.contour_weight = contour_weight;
     const char* names[] = {"surface", "contour", "both"};
     std::vector<Modeler> modelers;
@@ -77,6 +89,22 @@ int main(int argc, char** argv) {
           sum[bin] += c.weight * r;
           weight[bin] += c.weight;
         }
+        // Contour: the signed offset (px, + = the model outside the data) of each outline
+        // match's vertex and of the render boundary pixels it stands for.
+        double vertex_sum = 0, boundary_sum = 0, contour_weight = 0;
+        for (const ContourCorrespondence& c : outline) {
+          const Eigen::Vector3d v = posed.segment<3>(3 * c.vertex);
+          for (const SilhouetteVertex& s : tracker.silhouette()) {
+            if (s.vertex != c.vertex) continue;
+            vertex_sum += c.weight * c.normal.dot(tracker.camera().Project(v) - c.pixel);
+            boundary_sum += c.weight * c.normal.dot(s.pixel.cast<double>() - c.pixel);
+            contour_weight += c.weight;
+            break;
+          }
+        }
+        std::fprintf(stderr, "contour offset px: vertex %+.2f boundary %+.2f  ",
+                     vertex_sum / std::max(contour_weight, 1e-9),
+                     boundary_sum / std::max(contour_weight, 1e-9));
         std::fprintf(stderr,
                      "frame %3d surface %4zu contour %4zu  mean residual mm by cos:", frame.index,
                      surface.size(), contour.size());
