@@ -36,3 +36,9 @@ bodies_set_warnings(shape_bias)
 add_executable(basis_floor basis_floor.cc)
 target_link_libraries(basis_floor PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 bodies_set_warnings(basis_floor)
+
+# Not a Google Benchmark: where the sensor puts a body's outline against the true one (the
+# calibration of TrackerOptions::outline_edge_bleed_px).
+add_executable(edge_response edge_response.cc)
+target_link_libraries(edge_response PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+bodies_set_warnings(edge_response)

@@ -68,10 +68,13 @@ int main(int argc, char** argv) {
     std::vector<std::size_t> bin_of;
     std::vector<ContourCorrespondence> outline;
     Eigen::VectorXd posed;
-    options.on_frame = [&](int, const FitFrame& frame, const Tracker& tracker) {
+    options.on_frame = [&](int, const FitFrame& frame, Tracker& tracker) {
       const std::span<const SurfaceCorrespondence> surface = tracker.surface_matches();
       // The outline matches only, as FitSequence feeds its Modeler (FitOptions).
-      OutlineContourMatches(tracker.person_mask(), tracker.contour_matches(), &outline);
+      if (options.settings.fit.outline_rematch)
+        tracker.OutlineMatches(&outline);
+      else
+        OutlineContourMatches(tracker.person_mask(), tracker.contour_matches(), &outline);
       const std::span<const ContourCorrespondence> contour = outline;
       const bool added = modelers[0].AddFrame(tracker.skinner(), surface, {}, tracker.camera());
       modelers[1].AddFrame(tracker.skinner(), {}, contour, tracker.camera());
@@ -91,20 +94,20 @@ int main(int argc, char** argv) {
         }
         // Contour: the signed offset (px, + = the model outside the data) of each outline
         // match's vertex and of the render boundary pixels it stands for.
-        double vertex_sum = 0, boundary_sum = 0, contour_weight = 0;
+        double vertex_sum = 0, boundary_sum = 0, matched_weight = 0;
         for (const ContourCorrespondence& c : outline) {
           const Eigen::Vector3d v = posed.segment<3>(3 * c.vertex);
           for (const SilhouetteVertex& s : tracker.silhouette()) {
             if (s.vertex != c.vertex) continue;
             vertex_sum += c.weight * c.normal.dot(tracker.camera().Project(v) - c.pixel);
             boundary_sum += c.weight * c.normal.dot(s.pixel.cast<double>() - c.pixel);
-            contour_weight += c.weight;
+            matched_weight += c.weight;
             break;
           }
         }
         std::fprintf(stderr, "contour offset px: vertex %+.2f boundary %+.2f  ",
-                     vertex_sum / std::max(contour_weight, 1e-9),
-                     boundary_sum / std::max(contour_weight, 1e-9));
+                     vertex_sum / std::max(matched_weight, 1e-9),
+                     boundary_sum / std::max(matched_weight, 1e-9));
         std::fprintf(stderr,
                      "frame %3d surface %4zu contour %4zu  mean residual mm by cos:", frame.index,
                      surface.size(), contour.size());

@@ -269,7 +269,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       if (frame.reason.empty()) {
         std::span<const ContourCorrespondence> contour = tracker.contour_matches();
         if (fit.outline_contour_only) {
-          OutlineContourMatches(tracker.person_mask(), contour, &outline_matches);
+          if (fit.outline_rematch)
+            tracker.OutlineMatches(&outline_matches);
+          else
+            OutlineContourMatches(tracker.person_mask(), contour, &outline_matches);
           contour = outline_matches;
         }
         frame.used_for_shape = modeler.AddFrame(tracker.skinner(), tracker.surface_matches(),

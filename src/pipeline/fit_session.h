@@ -63,8 +63,9 @@ struct FitSessionOptions {
   int max_frames = 0;  // first N frames only (0 = all)
   // Track only (no modelling, no skeleton scaling) with this shape when set (S weights).
   std::optional<Eigen::VectorXd> fixed_shape;
-  // Called after every tracked frame, with the tracker still holding that frame's data.
-  std::function<void(int pass, const FitFrame& frame, const Tracker& tracker)> on_frame;
+  // Called after every tracked frame, with the tracker still holding that frame's data
+  // (non-const: Tracker::OutlineMatches re-renders).
+  std::function<void(int pass, const FitFrame& frame, Tracker& tracker)> on_frame;
 };
 
 FitResult FitSequence(const BodyModel& model, SequenceReader& reader,

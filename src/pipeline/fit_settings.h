@@ -48,6 +48,12 @@ struct FitOptions {
   // The shape fit uses only the contour matches on the person's outline (OutlineContourMatches),
   // not inner depth edges.
   bool outline_contour_only = true;
+  // With outline_contour_only: the shape fit's contour matches are made again against the outer
+  // outline alone (Tracker::OutlineMatches) instead of dropping the tracker's matches to inner
+  // edges (OutlineContourMatches). Dropping leaves a body too thin, whose outline vertices find
+  // inner edges first, with nothing pulling it out: at the poses tracked with such a shape the
+  // shape fit came back as thin (bench/shape_bias --track-with).
+  bool outline_rematch = true;
   // §3: scale the skeleton from the median distances between the features over the sequence
   // (only with landmarks): the start shape is the one whose landmark distances match them best.
   bool skeleton_scaling = true;
@@ -61,9 +67,12 @@ struct FitSettings {
   // The fit's modelling defaults (errors of chest / waist / hips / thigh / upper arm / height in
   // cm on the MakeHuman macro+measure turns of subjects 12 and 11, 300 frames, Kinect v1 noise,
   // six non-blendshape bumps; online, landmarks):
-  //  - gamma3 = 0.003 (L1): 0 left near-opposite incr/decr blendshape pairs both high (an
-  //    ill-posed A); 0.003 keeps a handful of tags and, at near-true poses (bench/shape_bias),
-  //    moves no measurement by more than 1 cm.
+  //  - gamma3 = 3e-4 (L1): 0 left near-opposite incr/decr blendshape pairs both high (an
+  //    ill-posed A). 0.003 kept about 10 of the 30 weights above 0.05 but pulled every subject
+  //    towards the mean shape: at the true poses of an ideal sequence of a 145 cm subject
+  //    (bench/shape_bias, no noise, no bumps) chest / hips / thigh / waist came out +1.1 / +1.4 /
+  //    +0.9 / +0.4 cm at 0.003, +0.1 / +0.2 / +0.1 / +0.2 at 0 (with the rim offset), and about
+  //    16 weights stay above 0.05 at 3e-4 (scripts/eval_shape.sh).
   //  - contour weight 1e-4 per px^2 (five times the tracker's): the surface term cannot see
   //    where the body's outline is (every correspondence is a model vertex projected onto the
   //    data, so data outside a too-thin model is never matched) and only the contour widens it.
@@ -73,7 +82,7 @@ struct FitSettings {
   //    and -1.4 / -0.7 / +1.9 / +1.3 / +3.4 / -1.8.
   ModelerOptions modeler = [] {
     ModelerOptions o;
-    o.solver.regularization_weight = 0.003;
+    o.solver.regularization_weight = 3e-4;
     o.contour_weight = 1e-4;
     return o;
   }();

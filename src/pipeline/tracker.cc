@@ -18,6 +18,8 @@ using Clock = std::chrono::steady_clock;
 
 // Side (pixels) of the cells of the contour-pixel grid (Tracker::BuildContourGrid).
 constexpr int kContourCell = 8;
+// Tracker::GrazingBand counts at most this many pixels.
+constexpr int kMaxGrazingBand = 4;
 
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -47,6 +49,12 @@ void TrackerOptions::Check() const {
   require(visibility_tolerance_m > 0, "visibility_tolerance_m must be > 0");
   require(surface_vertex_stride > 0 && seed_vertex_stride > 0, "strides must be > 0");
   require(max_contour_distance_px > 0, "max_contour_distance_px must be > 0");
+  require(std::isfinite(outline_edge_bleed_px) && std::abs(outline_edge_bleed_px) <= 5,
+          "outline_edge_bleed_px must be in [-5, 5]");
+  require(outline_edge_grazing_rad > 0 && outline_edge_grazing_rad <= M_PI / 2,
+          "outline_edge_grazing_rad must be in (0, pi/2]");
+  require(outline_closing_px >= 0 && outline_closing_px <= 10,
+          "outline_closing_px must be in [0, 10]");
   require(max_contour_normal_angle_rad > 0 && max_contour_normal_angle_rad <= M_PI,
           "max_contour_normal_angle_rad must be in (0, pi]");
   require(max_feature_jump_m >= 0, "max_feature_jump_m must be >= 0");
@@ -325,7 +333,7 @@ void Tracker::ComputeFreeSpace() {
                "distanceTransform reallocated its output");
 }
 
-void Tracker::BuildContourGrid() {
+void Tracker::BuildContourGrid(std::span<const ContourPixel> contour) {
   // Counting sort of the contour pixels by cell: the nearest-pixel search of every silhouette
   // vertex then visits a few cells instead of the whole contour (brute force cost ~30 ms of the
   // ~100 ms per 640x480 frame on MakeHuman, bench/track_table2's "no contour" row).
@@ -335,14 +343,13 @@ void Tracker::BuildContourGrid() {
   const auto cell_of = [&](const ContourPixel& p) {
     return (p.pixel.y() / kContourCell) * grid_width_ + p.pixel.x() / kContourCell;
   };
-  for (const ContourPixel& p : depth_contour_)
-    ++grid_start_[static_cast<std::size_t>(cell_of(p) + 1)];
+  for (const ContourPixel& p : contour) ++grid_start_[static_cast<std::size_t>(cell_of(p) + 1)];
   for (std::size_t c = 1; c < grid_start_.size(); ++c) grid_start_[c] += grid_start_[c - 1];
-  grid_items_.resize(depth_contour_.size());
+  grid_items_.resize(contour.size());
   grid_fill_.assign(grid_start_.begin(), grid_start_.end() - 1);
-  for (std::size_t c = 0; c < depth_contour_.size(); ++c)
+  for (std::size_t c = 0; c < contour.size(); ++c)
     grid_items_[static_cast<std::size_t>(
-        grid_fill_[static_cast<std::size_t>(cell_of(depth_contour_[c]))]++)] = static_cast<int>(c);
+        grid_fill_[static_cast<std::size_t>(cell_of(contour[c]))]++)] = static_cast<int>(c);
 }
 
 void Tracker::FindContourCorrespondences() {
@@ -350,7 +357,35 @@ void Tracker::FindContourCorrespondences() {
   // whose 2D normal points the same way (an arm's left edge never matches its right edge).
   silhouette_extractor_.Extract(render_.triangle_id, render_.barycentric, model_.triangles,
                                 &silhouette_);
-  contour_matches_.clear();
+  MatchSilhouette(depth_contour_, &contour_matches_,
+                  options_.outline_edge_in_tracking && options_.outline_edge_bleed_px != 0);
+}
+
+int Tracker::GrazingBand(const SilhouetteVertex& s) const {
+  // From the silhouette vertex's boundary pixel inwards, the pixels whose triangle the camera
+  // sees at more than outline_edge_grazing_rad from its normal (face normal of the posed mesh).
+  const double cos_max = std::cos(options_.outline_edge_grazing_rad);
+  int band = 0;
+  for (; band < kMaxGrazingBand; ++band) {
+    const int x = static_cast<int>(std::lround(s.pixel.x() - band * s.normal.x()));
+    const int y = static_cast<int>(std::lround(s.pixel.y() - band * s.normal.y()));
+    if (!render_.triangle_id.InBounds(x, y) || render_.triangle_id(x, y) < 0) break;
+    const Eigen::Vector3i& t =
+        model_.triangles[static_cast<std::size_t>(render_.triangle_id(x, y))];
+    const Eigen::Vector3d a = posed_.segment<3>(3 * t[0]);
+    const Eigen::Vector3d normal =
+        (posed_.segment<3>(3 * t[1]) - a).cross(posed_.segment<3>(3 * t[2]) - a);
+    const Eigen::Vector3d ray = camera_.Unproject(x, y, 1.0);
+    const double denominator = normal.norm() * ray.norm();
+    if (!(denominator > 0) || std::abs(normal.dot(ray)) >= cos_max * denominator) break;
+  }
+  return band;
+}
+
+void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
+                              std::vector<ContourCorrespondence>* matches,
+                              bool predict_sensor_edge) const {
+  matches->clear();
   const double min_cos = std::cos(options_.max_contour_normal_angle_rad);
   const double max_distance2 = options_.max_contour_distance_px * options_.max_contour_distance_px;
   const float reach = static_cast<float>(options_.max_contour_distance_px);
@@ -374,8 +409,7 @@ void Tracker::FindContourCorrespondences() {
             mask_pixels_[static_cast<std::size_t>(label - 1)].cast<double>();
         const Eigen::Vector2d away = s.pixel.cast<double>() - target;
         if (away.norm() > 0) {
-          contour_matches_.push_back(
-              {s.vertex, target, away.normalized(), options_.free_space_weight});
+          matches->push_back({s.vertex, target, away.normalized(), options_.free_space_weight});
           continue;
         }
       }
@@ -394,7 +428,7 @@ void Tracker::FindContourCorrespondences() {
         const int cell = gy * grid_width_ + gx;
         for (int k = grid_start_[cell]; k < grid_start_[cell + 1]; ++k) {
           const int c = grid_items_[k];
-          const ContourPixel& p = depth_contour_[static_cast<std::size_t>(c)];
+          const ContourPixel& p = contour[static_cast<std::size_t>(c)];
           if (p.normal.dot(s.normal) < min_cos) continue;
           const double d2 = (p.pixel.cast<float>() - s.pixel).squaredNorm();
           if (d2 < best || (d2 == best && c < best_index)) {
@@ -405,7 +439,7 @@ void Tracker::FindContourCorrespondences() {
       }
     }
     if (best_index < 0) continue;
-    const ContourPixel& p = depth_contour_[best_index];
+    const ContourPixel& p = contour[static_cast<std::size_t>(best_index)];
     const Eigen::Vector2d normal = p.normal.cast<double>().normalized();
     const double distance = normal.dot(s.pixel.cast<double>() - p.pixel.cast<double>()) /
                             options_.contour_robust_scale_px;
@@ -419,8 +453,58 @@ void Tracker::FindContourCorrespondences() {
       const Eigen::Vector3d v = posed_.segment<3>(3 * s.vertex);
       if (v.z() > 0) target -= s.pixel.cast<double>() - camera_.Project(v);
     }
-    contour_matches_.push_back({s.vertex, target, normal, 1.0 / (1.0 + distance * distance)});
+    // The sensor's outline lies outline_edge_bleed_px outside the body's, one pixel less for
+    // each pixel of grazing band inside it (TrackerOptions): the model's outline is expected
+    // there.
+    if (predict_sensor_edge) target -= (options_.outline_edge_bleed_px - GrazingBand(s)) * normal;
+    matches->push_back({s.vertex, target, normal, 1.0 / (1.0 + distance * distance)});
   }
+}
+
+void Tracker::OutlineMatches(std::vector<ContourCorrespondence>* matches) {
+  matches->clear();
+  if (depth_contour_.empty()) return;
+  // The silhouette at the pose TrackNext returns (the matches of the last outer iteration were
+  // made one solve earlier).
+  RenderPose(skinner_.pose());
+  silhouette_extractor_.Extract(render_.triangle_id, render_.barycentric, model_.triangles,
+                                &silhouette_);
+  // The outline is where the person meets what is not the person. Grazing surfaces return no
+  // depth, so inside the person's outline lie gaps of missing data, and the contour pixels
+  // beside them would count as outline; closing the mask's gaps of missing data first (up to
+  // about twice outline_closing_px wide) leaves only the outer layer of the contour.
+  const int width = mask_.width();
+  const int height = mask_.height();
+  closed_mask_.Resize(width, height);
+  const cv::Mat mask(height, width, CV_8UC1, mask_.data());
+  cv::Mat closed(height, width, CV_8UC1, closed_mask_.data());
+  const int size = 2 * options_.outline_closing_px + 1;
+  cv::morphologyEx(mask, closed, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(size, size)),
+                   cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  BODIES_CHECK(closed.data == closed_mask_.data(), "morphologyEx reallocated its output");
+  // Only gaps WITHOUT data are filled: a gap that shows the background (between an arm and the
+  // torso) is outline.
+  const Image<float>& observed = points_.depth_m();
+  for (int y = 0; y < height; ++y) {
+    const float* depth = observed.row(y);
+    const std::uint8_t* person = mask_.row(y);
+    std::uint8_t* out = closed_mask_.row(y);
+    for (int x = 0; x < width; ++x)
+      if (person[x] == 0 && depth[x] > 0) out[x] = 0;
+  }
+  outline_contour_.clear();
+  for (const ContourPixel& p : depth_contour_) {
+    bool on_outline = false;
+    for (int dy = -1; dy <= 1 && !on_outline; ++dy)
+      for (int dx = -1; dx <= 1 && !on_outline; ++dx)
+        on_outline = !closed_mask_.InBounds(p.pixel.x() + dx, p.pixel.y() + dy) ||
+                     closed_mask_(p.pixel.x() + dx, p.pixel.y() + dy) == 0;
+    if (on_outline) outline_contour_.push_back(p);
+  }
+  BuildContourGrid(outline_contour_);
+  MatchSilhouette(outline_contour_, matches, options_.outline_edge_bleed_px != 0);
+  BuildContourGrid(depth_contour_);  // the grid of the frame's whole contour, as before
 }
 
 double Tracker::Overlap() {
@@ -776,7 +860,7 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   contour_extractor_.Extract(points_.depth_m(), mask_, &depth_contour_);
   if (options_.use_contour) {
     ComputeFreeSpace();
-    BuildContourGrid();
+    BuildContourGrid(depth_contour_);
   }
   summary_.preprocess_ms = MillisecondsSince(frame_start);
 

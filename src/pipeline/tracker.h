@@ -13,6 +13,7 @@
 // camera-frame vertices, so every term runs with camera_from_model = identity. The tracker owns
 // every per-frame buffer and reuses it: after the first frame no loop allocates.
 #include <cstdint>
+#include <numbers>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,12 +61,34 @@ struct TrackerOptions {
   double max_contour_distance_px = 20.0;
   // The contour match's target is moved by the offset between the silhouette vertex's boundary
   // pixels and the vertex's own projection (FindContourCorrespondences); false matches the
-  // vertex itself to the depth contour, as the paper's Eq. 3 reads. Off by default: it removes
-  // the limbs' bias but moves every girth of the full fit by -1.5 to -3 cm (16 MakeHuman
-  // macro+measure turns, mean |error| of chest / waist / hips / thigh / upper arm in cm: with
-  // landmarks 0.91 / 1.42 / 1.66 / 1.20 / 1.17 off, 1.68 / 1.36 / 1.58 / 0.63 / 0.44 on; depth
-  // only 1.53 / 1.12 / 1.66 / 0.69 / 1.50 off, 2.71 / 2.46 / 3.68 / 1.36 / 0.47 on).
-  bool contour_rim_offset = false;
+  // vertex itself to the depth contour, as the paper's Eq. 3 reads, which makes a body that fits
+  // its contour too wide by the vertex's depth inside the outline (up to half a triangle). On
+  // its own (the tracker's contour matched to the nearest contour pixel, which for a body too
+  // thin is often an edge inside the outline) it moved every girth of the full fit by -1.5 to
+  // -3 cm; with the shape fit's outline matches and the predicted sensor edge (OutlineMatches,
+  // outline_edge_bleed_px) it is what makes the fit unbiased: scripts/eval_shape.sh, mean
+  // |error| of chest / waist / hips / thigh / upper arm 0.96 / 1.19 / 1.72 / 1.04 / 0.95 cm with
+  // the old defaults (off, no outline matching), 0.67 / 1.57 / 0.91 / 0.50 / 0.67 with the new.
+  bool contour_rim_offset = true;
+  // OutlineMatches: gaps of missing data up to about twice this wide (pixels) inside the person
+  // mask are closed before its outline is found.
+  int outline_closing_px = 2;
+  // Where a depth sensor puts a body's outer outline, against the outline of the body (pixels,
+  // outwards): edge bleeding spreads the near depth into the background, and a surface seen at
+  // more than outline_edge_grazing_rad from its normal returns nothing, which moves the outline
+  // in by about a pixel per grazing pixel (Kinect v1: 75 degrees). Each contour match's target
+  // moves by (outline_edge_bleed_px - grazing pixels) inwards, so the model's outline is
+  // expected where the sensor would show it (GrazingBand). bench/edge_response measures the
+  // outermost data pixel on simulated Kinect v1 frames at the true pose: +1.7 / +0.5 / -0.9 /
+  // -1.9 px beyond the true outline for 0 / 1 / 2 / 3 grazing pixels. The nearest contour pixel
+  // lies nearer than the mean outline, so 1.2 is calibrated on the matches themselves: the mean
+  // outline residual at the true pose of Tracker.OutlineMatchesExpectTheSensorsEdge's frame
+  // (default model) is -0.75 px at 0 and -0.02 px at 1.2. 0 = no prediction.
+  double outline_edge_bleed_px = 1.2;
+  double outline_edge_grazing_rad = 75.0 * std::numbers::pi / 180;
+  // The tracker's own contour matches expect the sensor's edge too (not only the shape fit's
+  // OutlineMatches): a pose tracked against the plain edge holds a shape where it was.
+  bool outline_edge_in_tracking = true;
   double max_contour_normal_angle_rad = 0.78539816339744831;  // 45 degrees
   // Outlier gate (the simulated and real skeleton trackers jump now and then): a feature farther
   // than this from the previous pose's joint is dropped for the frame. 0 = keep every feature.
@@ -276,6 +299,14 @@ class Tracker {
   const PinholeCamera& camera() const { return camera_; }
   // The floor found in the first frame (status kNoFloor when there was none).
   const FloorPlane& floor() const { return floor_; }
+  // The shape fit's contour matches of the frame just tracked: every silhouette vertex of the
+  // pose TrackNext returned, paired (as the tracker's own matches) with the nearest depth-contour
+  // pixel on the person's OUTER outline only. A match to an inner depth edge (an arm before the
+  // chest, or the edge of a grazing gap inside the rim) would pull the outline inwards; dropping
+  // such matches instead of re-pairing the vertex (as OutlineContourMatches does) leaves a body
+  // too thin with no pull outwards, and only too wide a body pulled in. Re-renders the pose
+  // (render and silhouette then describe it).
+  void OutlineMatches(std::vector<ContourCorrespondence>* matches);
   // A new fixed shape (the Modeler's latest); the pose history is kept.
   void SetShape(const Eigen::VectorXd& shape) { skinner_.SetShape(shape); }
 
@@ -290,10 +321,19 @@ class Tracker {
   void ComputeVertexNormals();
   void FindSurfaceCorrespondences();
   void FindContourCorrespondences();
+  // Pairs each silhouette_ vertex with the nearest pixel of `contour` (which grid_* must
+  // bucket) whose normal agrees, or with free space (FindContourCorrespondences).
+  // With predict_sensor_edge, each target is moved to where the sensor shows the outline of a
+  // body whose outline is the vertex's (TrackerOptions::outline_edge_bleed_px).
+  void MatchSilhouette(std::span<const ContourPixel> contour,
+                       std::vector<ContourCorrespondence>* matches,
+                       bool predict_sensor_edge = false) const;
+  // Grazing pixels inwards from silhouette vertex s's boundary pixel (at most 4).
+  int GrazingBand(const SilhouetteVertex& s) const;
   // outside_distance_ and nearest_label_ of the current mask_.
   void ComputeFreeSpace();
-  // grid_* of the current depth_contour_.
-  void BuildContourGrid();
+  // grid_* of `contour`.
+  void BuildContourGrid(std::span<const ContourPixel> contour);
   double Overlap();  // also sets summary_.coverage
   // TrackerSummary::discrepancy_m of the current render and mask; *explained: the fraction of
   // the mask rendered within explained_tolerance_m of the data (<= 0: TrackerSummary::explained's
@@ -332,6 +372,8 @@ class Tracker {
   std::vector<Eigen::Vector3d> vertex_normals_;  // posed, area-weighted
   std::vector<Eigen::Vector3f> seeds_;
   std::vector<ContourPixel> depth_contour_;
+  Image<std::uint8_t> closed_mask_;            // OutlineMatches: mask_ closed
+  std::vector<ContourPixel> outline_contour_;  // OutlineMatches: depth_contour_ on its outline
   // Distance (px) from each pixel off the mask to the nearest mask pixel, and which one
   // (index into mask_pixels_ + 1; OpenCV's distance transform labels).
   Image<std::uint8_t> outside_;

@@ -15,6 +15,7 @@
 
 #include "model/default_model.h"
 #include "model/skinning.h"
+#include "pipeline/fit_session.h"
 #include "pipeline/session.h"
 #include "sim/motion.h"
 #include "sim/simulator.h"
@@ -305,11 +306,11 @@ std::string OneFrameSequence(const std::string& name, std::uint64_t seed, bool n
   return dir.string();
 }
 
-// The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
+// The first frame of a depth-only turn (seed 3: the arms at rest), tracked from the standing
 // blob, with and without the second solve from the found root with the joints at rest.
 double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
   const BodyModel& model = DefaultBodyModel();
-  static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
+  static const std::string folder = OneFrameSequence("start", 3, /*noise=*/true);
   SequenceReader reader(folder);
   TrackerOptions options;
   options.first_frame_rest_retrack = rest_retrack;
@@ -351,6 +352,7 @@ double MeanContourResidualAtTheTruth(bool rim_offset) {
   options.outer_iterations = 1;
   options.free_space_min_px = 1e9;
   options.contour_rim_offset = rim_offset;
+  options.outline_edge_bleed_px = 0;  // ideal data: the sensor's edge is the body's
   Tracker tracker(model, shape, options);
   Image<std::uint16_t> depth;
   reader.ReadDepth(0, depth);
@@ -378,6 +380,63 @@ TEST(Tracker, ContourMatchesCompareBoundaryPixelsNotVerticesInsideThem) {
   // Measured (default model, 640x480): -0.16 px with, -0.36 px without.
   EXPECT_LT(std::abs(with), 0.25);
   EXPECT_LT(without, with - 0.1);
+}
+
+// The shape fit's outline matches (Tracker::OutlineMatches) on Kinect v1 data, at the true
+// shape tracked from the true pose: mean term residual (px, - = the model inside its target) and
+// the number of matches, with and without the sensor's predicted edge.
+struct OutlineResidual {
+  double mean_px = 0;
+  std::size_t matches = 0;
+  std::size_t filtered_matches = 0;  // the tracker's matches left by OutlineContourMatches
+};
+
+OutlineResidual MeanOutlineResidual(double bleed_px) {
+  const BodyModel& model = DefaultBodyModel();
+  static const std::string folder = OneFrameSequence("sensor", 5, /*noise=*/true);
+  SequenceReader reader(folder);
+  const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
+  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
+  const auto values = nlohmann::json::parse(in)["frames"][0]["pose"].get<std::vector<double>>();
+  const Eigen::VectorXd truth =
+      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  TrackerOptions options;
+  options.contour_rim_offset = true;
+  options.outline_edge_bleed_px = bleed_px;
+  options.outline_edge_in_tracking = false;  // the same pose for every bleed_px
+  Tracker tracker(model, shape, options);
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(0, depth);
+  tracker.TrackFrame(depth, reader.info().depth_scale, reader.info().camera, nullptr, truth, false);
+  std::vector<ContourCorrespondence> filtered;
+  OutlineContourMatches(tracker.person_mask(), tracker.contour_matches(), &filtered);
+  std::vector<ContourCorrespondence> matches;
+  tracker.OutlineMatches(&matches);
+  Eigen::VectorXd posed;
+  tracker.skinner().PoseVertices(posed);
+  double sum = 0, weight = 0;
+  for (const ContourCorrespondence& c : matches) {
+    sum += c.weight *
+           c.normal.dot(reader.info().camera.Project(posed.segment<3>(3 * c.vertex)) - c.pixel);
+    weight += c.weight;
+  }
+  return {weight > 0 ? sum / weight : 0.0, matches.size(), filtered.size()};
+}
+
+TEST(Tracker, OutlineMatchesExpectTheSensorsEdge) {
+  const OutlineResidual plain = MeanOutlineResidual(0.0);
+  const OutlineResidual predicted = MeanOutlineResidual(1.2);
+  std::printf(
+      "outline matches at the truth: %zu (the tracker's own, filtered: %zu); mean residual "
+      "%.2f px against the data's outline, %.2f px against the predicted edge\n",
+      plain.matches, plain.filtered_matches, plain.mean_px, predicted.mean_px);
+  // Every outline vertex is paired again, not only those whose nearest edge was the outline.
+  EXPECT_GT(plain.matches, plain.filtered_matches + plain.filtered_matches / 10);
+  EXPECT_EQ(predicted.matches, plain.matches);
+  // Edge bleeding puts the data's outline outside the body's (a body that matched it would be
+  // too wide); the predicted edge is where the data's outline is. Measured: -0.75 / -0.02 px.
+  EXPECT_LT(plain.mean_px, -0.5);
+  EXPECT_LT(std::abs(predicted.mean_px), 0.3);
 }
 
 TEST(Tracker, RejectsInvalidOptions) {
