@@ -357,7 +357,7 @@ void Tracker::FindContourCorrespondences() {
   // whose 2D normal points the same way (an arm's left edge never matches its right edge).
   silhouette_extractor_.Extract(render_.triangle_id, render_.barycentric, model_.triangles,
                                 &silhouette_);
-  MatchSilhouette(depth_contour_, &contour_matches_,
+  MatchSilhouette(depth_contour_, &contour_matches_, options_.contour_rim_offset,
                   options_.outline_edge_in_tracking && options_.outline_edge_bleed_px != 0);
 }
 
@@ -383,7 +383,7 @@ int Tracker::GrazingBand(const SilhouetteVertex& s) const {
 }
 
 void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
-                              std::vector<ContourCorrespondence>* matches,
+                              std::vector<ContourCorrespondence>* matches, bool rim_offset,
                               bool predict_sensor_edge) const {
   matches->clear();
   const double min_cos = std::cos(options_.max_contour_normal_angle_rad);
@@ -449,7 +449,7 @@ void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
     // the residual compares boundary pixels with boundary pixels and the vertex only carries
     // the Jacobian.
     Eigen::Vector2d target = p.pixel.cast<double>();
-    if (options_.contour_rim_offset) {
+    if (rim_offset) {
       const Eigen::Vector3d v = posed_.segment<3>(3 * s.vertex);
       if (v.z() > 0) target -= s.pixel.cast<double>() - camera_.Project(v);
     }
@@ -503,7 +503,10 @@ void Tracker::OutlineMatches(std::vector<ContourCorrespondence>* matches) {
     if (on_outline) outline_contour_.push_back(p);
   }
   BuildContourGrid(outline_contour_);
-  MatchSilhouette(outline_contour_, matches, options_.outline_edge_bleed_px != 0);
+  // Boundary pixels are compared with boundary pixels (contour_rim_offset), whatever the
+  // tracker's own matches do: the predicted edge is an offset from the body's outline.
+  MatchSilhouette(outline_contour_, matches, /*rim_offset=*/true,
+                  options_.outline_edge_bleed_px != 0);
   BuildContourGrid(depth_contour_);  // the grid of the frame's whole contour, as before
 }
 

@@ -61,22 +61,21 @@ struct TrackerOptions {
   double max_contour_distance_px = 20.0;
   // The contour match's target is moved by the offset between the silhouette vertex's boundary
   // pixels and the vertex's own projection (FindContourCorrespondences); false matches the
-  // vertex itself to the depth contour, as the paper's Eq. 3 reads, which makes a body that fits
-  // its contour too wide by the vertex's depth inside the outline (up to half a triangle). On
-  // its own (the tracker's contour matched to the nearest contour pixel, which for a body too
-  // thin is often an edge inside the outline) it moved every girth of the full fit by -1.5 to
-  // -3 cm; with the shape fit's outline matches and the predicted sensor edge (OutlineMatches,
-  // outline_edge_bleed_px) it is what makes the fit unbiased: scripts/eval_shape.sh, mean
-  // |error| of chest / waist / hips / thigh / upper arm 0.96 / 1.19 / 1.72 / 1.04 / 0.95 cm with
-  // the old defaults (off, no outline matching), 0.67 / 1.57 / 0.91 / 0.50 / 0.67 with the new.
-  bool contour_rim_offset = true;
+  // vertex itself to the depth contour, as the paper's Eq. 3 reads. The shape fit's outline
+  // matches (OutlineMatches) always use the offset. For the tracker's own matches it is off:
+  // with it and the predicted sensor edge (outline_edge_in_tracking) the depth-only tracking
+  // got worse (scripts/eval_tracking.sh, mean / p95 cm and lost frames, neutral prior: default
+  // turn 7 1.33 / 1.81, 26 -> 2.78 / 6.34, 38; CMU 12_02 0.63 / 1.15 -> 2.38 / 4.73; MakeHuman
+  // turn 11 1.25 / 2.74, 11 -> 3.75 / 13.31, 82), with landmarks it changed little (1.19 /
+  // 2.61 -> 1.27 / 2.79 on MakeHuman turn 7).
+  bool contour_rim_offset = false;
   // OutlineMatches: gaps of missing data up to about twice this wide (pixels) inside the person
   // mask are closed before its outline is found.
   int outline_closing_px = 2;
   // Where a depth sensor puts a body's outer outline, against the outline of the body (pixels,
   // outwards): edge bleeding spreads the near depth into the background, and a surface seen at
   // more than outline_edge_grazing_rad from its normal returns nothing, which moves the outline
-  // in by about a pixel per grazing pixel (Kinect v1: 75 degrees). Each contour match's target
+  // in by about a pixel per grazing pixel (Kinect v1: 75 degrees). Each OutlineMatches target
   // moves by (outline_edge_bleed_px - grazing pixels) inwards, so the model's outline is
   // expected where the sensor would show it (GrazingBand). bench/edge_response measures the
   // outermost data pixel on simulated Kinect v1 frames at the true pose: +1.7 / +0.5 / -0.9 /
@@ -86,9 +85,9 @@ struct TrackerOptions {
   // (default model) is -0.75 px at 0 and -0.02 px at 1.2. 0 = no prediction.
   double outline_edge_bleed_px = 1.2;
   double outline_edge_grazing_rad = 75.0 * std::numbers::pi / 180;
-  // The tracker's own contour matches expect the sensor's edge too (not only the shape fit's
-  // OutlineMatches): a pose tracked against the plain edge holds a shape where it was.
-  bool outline_edge_in_tracking = true;
+  // The tracker's own contour matches expect the sensor's edge too, not only the shape fit's
+  // OutlineMatches. Off: see contour_rim_offset for what it did to the depth-only tracking.
+  bool outline_edge_in_tracking = false;
   double max_contour_normal_angle_rad = 0.78539816339744831;  // 45 degrees
   // Outlier gate (the simulated and real skeleton trackers jump now and then): a feature farther
   // than this from the previous pose's joint is dropped for the frame. 0 = keep every feature.
@@ -323,11 +322,12 @@ class Tracker {
   void FindContourCorrespondences();
   // Pairs each silhouette_ vertex with the nearest pixel of `contour` (which grid_* must
   // bucket) whose normal agrees, or with free space (FindContourCorrespondences).
-  // With predict_sensor_edge, each target is moved to where the sensor shows the outline of a
-  // body whose outline is the vertex's (TrackerOptions::outline_edge_bleed_px).
+  // With rim_offset, each target moves by the offset between the vertex's boundary pixels and
+  // its projection (TrackerOptions::contour_rim_offset); with predict_sensor_edge, to where the
+  // sensor shows the outline of a body whose outline is the vertex's (outline_edge_bleed_px).
   void MatchSilhouette(std::span<const ContourPixel> contour,
-                       std::vector<ContourCorrespondence>* matches,
-                       bool predict_sensor_edge = false) const;
+                       std::vector<ContourCorrespondence>* matches, bool rim_offset,
+                       bool predict_sensor_edge) const;
   // Grazing pixels inwards from silhouette vertex s's boundary pixel (at most 4).
   int GrazingBand(const SilhouetteVertex& s) const;
   // outside_distance_ and nearest_label_ of the current mask_.

@@ -306,11 +306,11 @@ std::string OneFrameSequence(const std::string& name, std::uint64_t seed, bool n
   return dir.string();
 }
 
-// The first frame of a depth-only turn (seed 3: the arms at rest), tracked from the standing
+// The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
 // blob, with and without the second solve from the found root with the joints at rest.
 double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
   const BodyModel& model = DefaultBodyModel();
-  static const std::string folder = OneFrameSequence("start", 3, /*noise=*/true);
+  static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
   SequenceReader reader(folder);
   TrackerOptions options;
   options.first_frame_rest_retrack = rest_retrack;
