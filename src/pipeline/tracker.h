@@ -82,7 +82,7 @@ struct TrackerOptions {
   // -1.9 px beyond the true outline for 0 / 1 / 2 / 3 grazing pixels. The nearest contour pixel
   // lies nearer than the mean outline, so 1.2 is calibrated on the matches themselves: the mean
   // outline residual at the true pose of Tracker.OutlineMatchesExpectTheSensorsEdge's frame
-  // (default model) is -0.75 px at 0 and -0.02 px at 1.2. 0 = no prediction.
+  // (default model) is -0.74 px at 0 and -0.00 px at 1.2. 0 = no prediction.
   double outline_edge_bleed_px = 1.2;
   double outline_edge_grazing_rad = 75.0 * std::numbers::pi / 180;
   // The tracker's own contour matches expect the sensor's edge too, not only the shape fit's

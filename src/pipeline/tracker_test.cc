@@ -306,6 +306,13 @@ std::string OneFrameSequence(const std::string& name, std::uint64_t seed, bool n
   return dir.string();
 }
 
+// The true pose (camera frame) of frame 0 of a simulated sequence, from its gt.json.
+Eigen::VectorXd TruePose(const std::string& folder) {
+  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
+  const auto values = nlohmann::json::parse(in)["frames"][0]["pose"].get<std::vector<double>>();
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
 // The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
 // blob, with and without the second solve from the found root with the joints at rest.
 double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
@@ -344,10 +351,7 @@ double MeanContourResidualAtTheTruth(bool rim_offset) {
   static const std::string folder = OneFrameSequence("ideal", 5, /*noise=*/false);
   SequenceReader reader(folder);
   const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
-  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
-  const auto values = nlohmann::json::parse(in)["frames"][0]["pose"].get<std::vector<double>>();
-  const Eigen::VectorXd truth =
-      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  const Eigen::VectorXd truth = TruePose(folder);
   TrackerOptions options;
   options.outer_iterations = 1;
   options.free_space_min_px = 1e9;
@@ -396,12 +400,8 @@ OutlineResidual MeanOutlineResidual(double bleed_px) {
   static const std::string folder = OneFrameSequence("sensor", 5, /*noise=*/true);
   SequenceReader reader(folder);
   const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
-  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
-  const auto values = nlohmann::json::parse(in)["frames"][0]["pose"].get<std::vector<double>>();
-  const Eigen::VectorXd truth =
-      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  const Eigen::VectorXd truth = TruePose(folder);
   TrackerOptions options;
-  options.contour_rim_offset = true;
   options.outline_edge_bleed_px = bleed_px;
   options.outline_edge_in_tracking = false;  // the same pose for every bleed_px
   Tracker tracker(model, shape, options);
@@ -434,7 +434,8 @@ TEST(Tracker, OutlineMatchesExpectTheSensorsEdge) {
   EXPECT_GT(plain.matches, plain.filtered_matches + plain.filtered_matches / 10);
   EXPECT_EQ(predicted.matches, plain.matches);
   // Edge bleeding puts the data's outline outside the body's (a body that matched it would be
-  // too wide); the predicted edge is where the data's outline is. Measured: -0.75 / -0.02 px.
+  // too wide); the predicted edge is where the data's outline is. Measured: -0.74 / -0.00 px (1275
+  // matches; 1127 filtered).
   EXPECT_LT(plain.mean_px, -0.5);
   EXPECT_LT(std::abs(predicted.mean_px), 0.3);
 }
