@@ -9,6 +9,7 @@
 #include "model/skinning.h"
 #include "pipeline/modeler.h"
 #include "solve/shape_solver.h"
+#include "vision/depth_contour.h"
 #include "vision/floor_plane.h"
 #include "vision/organized_points.h"
 #include "vision/person_segmentation.h"
@@ -84,11 +85,7 @@ void OutlineContourMatches(const Image<std::uint8_t>& mask,
   for (const ContourCorrespondence& c : matches) {
     const int x = static_cast<int>(std::lround(c.pixel.x()));
     const int y = static_cast<int>(std::lround(c.pixel.y()));
-    bool on_outline = false;
-    for (int dy = -1; dy <= 1 && !on_outline; ++dy)
-      for (int dx = -1; dx <= 1 && !on_outline; ++dx)
-        on_outline = !mask.InBounds(x + dx, y + dy) || mask(x + dx, y + dy) == 0;
-    if (on_outline) outline->push_back(c);
+    if (OnMaskOutline(mask, x, y)) outline->push_back(c);
   }
 }
 

@@ -64,7 +64,7 @@ struct FitSessionOptions {
   // Track only (no modelling, no skeleton scaling) with this shape when set (S weights).
   std::optional<Eigen::VectorXd> fixed_shape;
   // Called after every tracked frame, with the tracker still holding that frame's data
-  // (non-const: Tracker::OutlineMatches re-renders).
+  // (non-const: Tracker::OutlineMatches re-extracts the silhouette).
   std::function<void(int pass, const FitFrame& frame, Tracker& tracker)> on_frame;
 };
 

@@ -108,6 +108,11 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
   inner_solver_ = options_.problem.solver;
   inner_solver_.max_iterations = options_.inner_iterations;
   vertex_normals_.resize(static_cast<std::size_t>(model_.num_vertices()));
+  const int size = 2 * options_.outline_closing_px + 1;
+  closing_kernel_.Resize(size, size);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(size, size));
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) closing_kernel_(x, y) = kernel.at<std::uint8_t>(y, x);
   // left_X <-> right_X (DESIGN.md's tracker joint names).
   const std::string left = "left_";
   const std::string right = "right_";
@@ -464,9 +469,8 @@ void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
 void Tracker::OutlineMatches(std::vector<ContourCorrespondence>* matches) {
   matches->clear();
   if (depth_contour_.empty()) return;
-  // The silhouette at the pose TrackNext returns (the matches of the last outer iteration were
-  // made one solve earlier).
-  RenderPose(skinner_.pose());
+  // The silhouette at the pose TrackNext returns, whose render TrackFrame and KeepAttempt leave
+  // in render_ (the matches of the last outer iteration were made one solve earlier).
   silhouette_extractor_.Extract(render_.triangle_id, render_.barycentric, model_.triangles,
                                 &silhouette_);
   // The outline is where the person meets what is not the person. Grazing surfaces return no
@@ -478,10 +482,10 @@ void Tracker::OutlineMatches(std::vector<ContourCorrespondence>* matches) {
   closed_mask_.Resize(width, height);
   const cv::Mat mask(height, width, CV_8UC1, mask_.data());
   cv::Mat closed(height, width, CV_8UC1, closed_mask_.data());
-  const int size = 2 * options_.outline_closing_px + 1;
-  cv::morphologyEx(mask, closed, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(size, size)),
-                   cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const cv::Mat kernel(closing_kernel_.height(), closing_kernel_.width(), CV_8UC1,
+                       closing_kernel_.data());
+  cv::morphologyEx(mask, closed, cv::MORPH_CLOSE, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+                   cv::Scalar(0));
   BODIES_CHECK(closed.data == closed_mask_.data(), "morphologyEx reallocated its output");
   // Only gaps WITHOUT data are filled: a gap that shows the background (between an arm and the
   // torso) is outline.
@@ -494,14 +498,8 @@ void Tracker::OutlineMatches(std::vector<ContourCorrespondence>* matches) {
       if (person[x] == 0 && depth[x] > 0) out[x] = 0;
   }
   outline_contour_.clear();
-  for (const ContourPixel& p : depth_contour_) {
-    bool on_outline = false;
-    for (int dy = -1; dy <= 1 && !on_outline; ++dy)
-      for (int dx = -1; dx <= 1 && !on_outline; ++dx)
-        on_outline = !closed_mask_.InBounds(p.pixel.x() + dx, p.pixel.y() + dy) ||
-                     closed_mask_(p.pixel.x() + dx, p.pixel.y() + dy) == 0;
-    if (on_outline) outline_contour_.push_back(p);
-  }
+  for (const ContourPixel& p : depth_contour_)
+    if (OnMaskOutline(closed_mask_, p.pixel.x(), p.pixel.y())) outline_contour_.push_back(p);
   BuildContourGrid(outline_contour_);
   // Boundary pixels are compared with boundary pixels (contour_rim_offset), whatever the
   // tracker's own matches do: the predicted edge is an offset from the body's outline.
@@ -705,7 +703,11 @@ void Tracker::KeepAttempt(const TrackerSummary& summary, double total_ms,
   RestoreAttempt(best_attempt_);
   summary_ = summary;
   summary_.total_ms = total_ms;
-  RenderPose(pose);  // leave the skinner and the render at the kept pose
+  RenderPose(pose);            // leave the skinner and the render at the kept pose
+  if (options_.use_contour) {  // and the free space and contour grid at the kept mask
+    ComputeFreeSpace();
+    BuildContourGrid(depth_contour_);
+  }
 }
 
 Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double depth_scale,

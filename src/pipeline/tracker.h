@@ -303,8 +303,8 @@ class Tracker {
   // pixel on the person's OUTER outline only. A match to an inner depth edge (an arm before the
   // chest, or the edge of a grazing gap inside the rim) would pull the outline inwards; dropping
   // such matches instead of re-pairing the vertex (as OutlineContourMatches does) leaves a body
-  // too thin with no pull outwards, and only too wide a body pulled in. Re-renders the pose
-  // (render and silhouette then describe it).
+  // too thin with no pull outwards, and only too wide a body pulled in. The silhouette is then
+  // that of the returned pose.
   void OutlineMatches(std::vector<ContourCorrespondence>* matches);
   // A new fixed shape (the Modeler's latest); the pose history is kept.
   void SetShape(const Eigen::VectorXd& shape) { skinner_.SetShape(shape); }
@@ -373,6 +373,7 @@ class Tracker {
   std::vector<Eigen::Vector3f> seeds_;
   std::vector<ContourPixel> depth_contour_;
   Image<std::uint8_t> closed_mask_;            // OutlineMatches: mask_ closed
+  Image<std::uint8_t> closing_kernel_;         // its structuring element (outline_closing_px)
   std::vector<ContourPixel> outline_contour_;  // OutlineMatches: depth_contour_ on its outline
   // Distance (px) from each pixel off the mask to the nearest mask pixel, and which one
   // (index into mask_pixels_ + 1; OpenCV's distance transform labels).

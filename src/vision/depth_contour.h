@@ -40,6 +40,15 @@ struct ContourPixel {
   Eigen::Vector2f normal;  // unit, image plane, pointing away from the person
 };
 
+// Whether pixel (x, y) lies on the outline of `mask` (non-zero = inside): a pixel of its
+// 8-neighbourhood is off the mask or off the image.
+inline bool OnMaskOutline(const Image<std::uint8_t>& mask, int x, int y) {
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (!mask.InBounds(x + dx, y + dy) || mask(x + dx, y + dy) == 0) return true;
+  return false;
+}
+
 class DepthContourExtractor {
  public:
   explicit DepthContourExtractor(const ContourOptions& options = {});
