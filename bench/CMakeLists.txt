@@ -42,3 +42,9 @@ bodies_set_warnings(basis_floor)
 add_executable(edge_response edge_response.cc)
 target_link_libraries(edge_response PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 bodies_set_warnings(edge_response)
+
+# Not a Google Benchmark: scores the true and the fitted pose of chosen frames, and tracks from
+# each (why a depth-only frame was lost).
+add_executable(track_probe track_probe.cc)
+target_link_libraries(track_probe PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+bodies_set_warnings(track_probe)
