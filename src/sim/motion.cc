@@ -83,6 +83,8 @@ Motion EmptyMotion(const BodyModel& model, int frames, double fps) {
 
 void ProceduralMotionOptions::Check() const {
   if (turn_arm_cycles < 0) ThrowInputError("motion options", "turn_arm_cycles must be >= 0");
+  if (!(std::isfinite(turn_start_rad) && std::isfinite(turn_rad)))
+    ThrowInputError("motion options", "turn_start_rad and turn_rad must be finite");
   if (!(walk_stride_hz > 0.0)) ThrowInputError("motion options", "walk_stride_hz must be positive");
   if (!(arms_cycle_s > 0.0)) ThrowInputError("motion options", "arms_cycle_s must be positive");
   if (!(arms_wave_hz >= 0.0)) ThrowInputError("motion options", "arms_wave_hz must be >= 0");
@@ -122,7 +124,8 @@ Motion MakeTurnMotion(const BodyModel& model, int frames, double fps,
   for (int i = 0; i < frames; ++i) {
     const double progress = i / last;  // 0 .. 1 over the sequence
     Eigen::VectorXd& pose = motion.poses[static_cast<std::size_t>(i)];
-    pose[3] = kTwoPi * progress;  // root yaw (YXZ: yaw first): a full turn about +Y
+    // Root yaw (YXZ: yaw first) about +Y: a full turn by default.
+    pose[3] = options.turn_start_rad + options.turn_rad * progress;
     const double raise = RaiseProfile(kTwoPi * options.turn_arm_cycles * progress);
     for (const Side& side : kSides) {
       const Eigen::Vector3d arm = writer.Direction(Named("upperarm", side), -kUp);

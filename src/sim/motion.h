@@ -11,9 +11,11 @@
 // frame: for a rotation A relative to the parent, E_xyz(beta) = R_rest^T A R_rest (skinning.h:
 // M_j = M_parent R_rest E R_rest^T = M_parent A).
 
-#include <Eigen/Core>
+#include <numbers>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "model/body_model.h"
 
@@ -31,6 +33,10 @@ struct ProceduralMotionOptions {
   // and down sideways.
   int turn_arm_cycles = 3;               // arm raises during the whole turn
   double turn_arm_elevation_rad = 0.35;  // highest arm elevation above horizontal (20 deg)
+  // The body's yaw at the first frame and its turn over the sequence (a part of the turn, such
+  // as the side views alone, for a short test sequence).
+  double turn_start_rad = 0.0;
+  double turn_rad = 2 * std::numbers::pi;
   // walk: walking in place (treadmill-like), legs and arms swinging in opposition.
   double walk_stride_hz = 0.9;       // full gait cycles per second (a slow walk)
   double walk_hip_swing_rad = 0.42;  // thigh swing amplitude, forward and back (24 deg)

@@ -81,6 +81,7 @@ void SimulatorOptions::Check() const {
                     "camera distance/height ranges must be ordered and positive");
   }
   camera.Check("simulator camera");
+  motion_options.Check();
   subject.Check();
   scene.Check();
   kinect.Check();
@@ -111,7 +112,8 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   // --- subject, motion, camera, scene ---
   const Subject subject = MakeSubject(base_model, options.subject, SubjectSeed(options));
   const BodyModel model = ModelOfSubject(base_model, subject);
-  const Motion motion = MotionFromSpec(options.motion, model, options.frames, options.fps);
+  const Motion motion =
+      MotionFromSpec(options.motion, model, options.frames, options.fps, options.motion_options);
 
   Skinner skinner(model);
   skinner.SetShape(subject.shape);

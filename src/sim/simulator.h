@@ -17,6 +17,7 @@
 #include "core/camera.h"
 #include "model/body_model.h"
 #include "sim/kinect_noise.h"
+#include "sim/motion.h"
 #include "sim/scene.h"
 #include "sim/subject.h"
 #include "sim/tracker_sim.h"
@@ -31,6 +32,7 @@ struct SimulatorOptions {
   int frames = 300;
   double fps = 30.0;
   std::string motion = "turn";  // turn | walk | arms | bvh:FILE
+  ProceduralMotionOptions motion_options;  // of turn, walk and arms
   SubjectOptions subject;
   bool noise = true;  // Kinect v1 model; false = ideal depth rounded to mm
   bool rgb = true;
