@@ -41,6 +41,8 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "max_feature_jump_m", &t.max_feature_jump_m},
       {"tracker", "min_overlap", &t.min_overlap},
       {"tracker", "prediction_gain", &t.prediction_gain},
+      {"tracker", "mirror_hidden_arm", &t.mirror_hidden_arm},
+      {"tracker", "hidden_arm_max_matches", &t.hidden_arm_max_matches},
       {"tracker", "max_discrepancy_m", &t.max_discrepancy_m},
       {"tracker", "discrepancy_truncation_m", &t.discrepancy_truncation_m},
       {"tracker", "failure_discrepancy_ratio", &t.failure_discrepancy_ratio},

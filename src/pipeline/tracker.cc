@@ -61,6 +61,7 @@ void TrackerOptions::Check() const {
   require(min_overlap >= 0 && min_overlap <= 1, "min_overlap must be in [0, 1]");
   require(surface_to_centre_depth_m >= 0, "surface_to_centre_depth_m must be >= 0");
   require(prediction_gain >= 0 && prediction_gain <= 1, "prediction_gain must be in [0, 1]");
+  require(hidden_arm_max_matches >= 0, "hidden_arm_max_matches must be >= 0");
   require(max_discrepancy_m > 0, "max_discrepancy_m must be > 0");
   require(failure_discrepancy_ratio >= 1, "failure_discrepancy_ratio must be >= 1");
   require(discrepancy_window >= 1, "discrepancy_window must be >= 1");
@@ -133,6 +134,67 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     if (shoulder >= 0)
       arm_bones_[side][0] = model_.landmarks[static_cast<std::size_t>(shoulder)].bone;
     if (elbow >= 0) arm_bones_[side][1] = model_.landmarks[static_cast<std::size_t>(elbow)].bone;
+  }
+  // The bones between each upper arm and the spine (a clavicle, a shoulder): the ancestors of
+  // one upper arm that are not ancestors of the other.
+  const std::vector<int>& parent = model_.skeleton.parent;
+  const auto is_ancestor = [&](int bone, int of) {
+    for (int b = of; b >= 0; b = parent[static_cast<std::size_t>(b)])
+      if (b == bone) return true;
+    return false;
+  };
+  for (int side = 0; side < 2; ++side) {
+    const int upper = arm_bones_[side][0];
+    const int other = arm_bones_[1 - side][0];
+    if (upper < 0 || other < 0) continue;
+    for (int b = parent[static_cast<std::size_t>(upper)]; b >= 0 && !is_ancestor(b, other);
+         b = parent[static_cast<std::size_t>(b)])
+      arm_roots_[side].push_back(b);
+  }
+  // Each arm's chain (its roots, the upper arm and every bone below it) with the mirror bone of
+  // each, found by the side suffix of the name; an arm without a full mirror is not mirrored.
+  const auto mirror_name = [](const std::string& name) {
+    static const char* const kPairs[][2] = {{"_l", "_r"}, {".L", ".R"}, {"_L", "_R"}, {".l", ".r"}};
+    for (const auto& pair : kPairs) {
+      for (int k = 0; k < 2; ++k) {
+        const std::string from = pair[k], to = pair[1 - k];
+        if (name.size() > from.size() &&
+            name.compare(name.size() - from.size(), from.size(), from) == 0)
+          return name.substr(0, name.size() - from.size()) + to;
+      }
+    }
+    return std::string();
+  };
+  vertex_arm_side_.assign(static_cast<std::size_t>(model_.num_vertices()), -1);
+  std::vector<int> bone_side(static_cast<std::size_t>(model_.skeleton.size()), -1);
+  for (int side = 0; side < 2; ++side) {
+    const int upper = arm_bones_[side][0];
+    if (upper < 0) continue;
+    std::vector<int> chain = arm_roots_[side];
+    for (int b = 0; b < model_.skeleton.size(); ++b)
+      if (is_ancestor(upper, b)) chain.push_back(b);
+    bool complete = true;
+    for (const int b : chain) {
+      bone_side[static_cast<std::size_t>(b)] = side;
+      const int m = model_.skeleton.Find(
+          mirror_name(model_.skeleton.bone_names[static_cast<std::size_t>(b)]));
+      if (m < 0) complete = false;
+      arm_mirror_[side].push_back({b, m});
+    }
+    if (!complete) arm_mirror_[side].clear();
+  }
+  for (int v = 0; v < model_.num_vertices(); ++v) {
+    int dominant = -1;
+    double most = 0;
+    for (int k = model_.weight_offset[static_cast<std::size_t>(v)];
+         k < model_.weight_offset[static_cast<std::size_t>(v) + 1]; ++k) {
+      if (model_.weight_value[static_cast<std::size_t>(k)] > most) {
+        most = model_.weight_value[static_cast<std::size_t>(k)];
+        dominant = model_.weight_bone[static_cast<std::size_t>(k)];
+      }
+    }
+    if (dominant >= 0)
+      vertex_arm_side_[static_cast<std::size_t>(v)] = bone_side[static_cast<std::size_t>(dominant)];
   }
 }
 
@@ -620,12 +682,30 @@ void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
     start = pose;
     start.segment<3>(upper_column) = EulerForRelativeRotation(model_, upper, relative);
     if (fore_column >= 0) start.segment<3>(fore_column).setZero();
+    for (const int bone : arm_roots_[side]) {
+      const int column = PoseColumn(model_, bone);
+      if (column >= 0) start.segment<3>(column).setZero();
+    }
   };
   for (const double elevation : options_.recovery_arm_elevations_rad)
     add(Eigen::AngleAxisd(lateral * (elevation - rest_elevation), Eigen::Vector3d::UnitZ())
             .toRotationMatrix());
   for (const double swing : options_.recovery_arm_forward_rad)
     add(SwingToward(rest, Eigen::Vector3d::UnitZ(), swing));
+}
+
+void Tracker::MirrorArm(int from, Eigen::VectorXd& pose) const {
+  // The person's mirror plane is the model's x = 0 plane: M R M with M = diag(-1, 1, 1).
+  const Eigen::Matrix3d flip = Eigen::Vector3d(-1, 1, 1).asDiagonal();
+  for (const auto& [bone, mirror] : arm_mirror_[from]) {
+    const int column = PoseColumn(model_, bone);
+    const int target = PoseColumn(model_, mirror);
+    if (column < 0 || target < 0) continue;
+    const Eigen::Matrix3d& rest = model_.skeleton.rest_rotation[static_cast<std::size_t>(bone)];
+    const Eigen::Matrix3d relative =
+        rest * EulerToMatrix(EulerOrder::kXYZ, pose.segment<3>(column)) * rest.transpose();
+    pose.segment<3>(target) = EulerForRelativeRotation(model_, mirror, flip * relative * flip);
+  }
 }
 
 double Tracker::LandmarkMotion() {
@@ -640,18 +720,31 @@ double Tracker::LandmarkMotion() {
 
 bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_scale,
                                const PinholeCamera& camera, const FeatureObservations* features,
-                               const std::string& source, Eigen::VectorXd& pose, double& best_score,
+                               const std::string& source, Eigen::VectorXd& pose,
                                TrackerSummary& best_summary, double& extra_ms) {
   // A lost arm: the pose with one upper arm moved, scored by a render alone; per side, the
   // hypothesis that explains the largest part of the person mask gets tracked when that part is
   // large enough more than the pose as it is explains.
   skinner_.SetPose(previous_);
   skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
+  const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
   bool found = false;
   for (int side = 0; side < 2; ++side) {
-    RestoreAttempt(best_attempt_);  // the best hypothesis' person mask scores the renders
     ArmHypotheses(pose, side);
     if (num_arm_starts_ == 0) continue;
+    // The person grown from every hypothesis too (reach_mask_), with the best attempt's mask.
+    seeds_.clear();
+    for (std::size_t h = 0; h < num_arm_starts_; ++h) {
+      skinner_.SetPose(arm_starts_[h]);
+      skinner_.PoseVertices(posed_);
+      for (int i = 0; i < model_.num_vertices(); i += options_.seed_vertex_stride)
+        seeds_.push_back(posed_.segment<3>(3 * i).cast<float>());
+    }
+    segmenter_.SegmentFromSeeds(points_, floor, seeds_, &reach_mask_);
+    const Image<std::uint8_t>& best_mask = best_attempt_.mask;
+    for (std::size_t i = 0; i < reach_mask_.size(); ++i)
+      reach_mask_.data()[i] |= best_mask.data()[i];
+    mask_ = reach_mask_;
     RenderPose(pose);
     double explained = 0;
     DepthDiscrepancy(&explained, options_.recovery_arm_screen_tolerance_m);
@@ -665,23 +758,72 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
         best_start = static_cast<int>(h);
       }
     }
-    if (best_start < 0) continue;
+    if (best_start < 0) {
+      RestoreAttempt(best_attempt_);
+      continue;
+    }
     const Eigen::VectorXd candidate = TrackFrame(depth, depth_scale, camera, features,
                                                  arm_starts_[static_cast<std::size_t>(best_start)],
                                                  /*with_smoothness=*/false, source);
     extra_ms += summary_.total_ms;
-    const double score =
-        summary_.discrepancy_m + options_.recovery_arm_motion_penalty * LandmarkMotion();
-    if (score < best_score &&
-        summary_.explained >= best_summary.explained + options_.recovery_arm_min_explained_gain) {
-      best_score = score;
-      best_summary = summary_;
-      pose = candidate;
-      SaveAttempt(best_attempt_);
+    // The tracked hypothesis against the best so far, on one mask, each charged for its motion.
+    num_candidates_ = 0;
+    const std::size_t arm =
+        AddCandidate(candidate, options_.recovery_arm_motion_penalty * LandmarkMotion());
+    const std::size_t kept = num_candidates_++;
+    if (candidates_.size() < num_candidates_) candidates_.resize(num_candidates_);
+    Candidate& best = candidates_[kept];
+    best.pose = pose;
+    best.summary = best_summary;
+    best.attempt = best_attempt_;
+    skinner_.SetPose(pose);
+    best.penalty = options_.recovery_arm_motion_penalty * LandmarkMotion();
+    ScoreOnCommonMask(&reach_mask_);
+    const Candidate& tracked = candidates_[arm];
+    if (tracked.score < candidates_[kept].score &&
+        tracked.explained >=
+            candidates_[kept].explained + options_.recovery_arm_min_explained_gain) {
+      best_summary = tracked.summary;
+      pose = tracked.pose;
+      best_attempt_ = tracked.attempt;
       found = true;
     }
+    RestoreAttempt(best_attempt_);
   }
   return found;
+}
+
+std::size_t Tracker::AddCandidate(const Eigen::VectorXd& pose, double penalty) {
+  const std::size_t index = num_candidates_++;
+  if (candidates_.size() < num_candidates_) candidates_.resize(num_candidates_);
+  Candidate& c = candidates_[index];
+  c.pose = pose;
+  c.summary = summary_;
+  c.penalty = penalty;
+  SaveAttempt(c.attempt);
+  return index;
+}
+
+std::size_t Tracker::ScoreOnCommonMask(const Image<std::uint8_t>* extra) {
+  BODIES_CHECK(num_candidates_ > 0, "no candidate to score");
+  common_mask_ = candidates_[0].attempt.mask;
+  std::uint8_t* common = common_mask_.data();
+  const std::size_t size = common_mask_.size();
+  for (std::size_t k = 1; k < num_candidates_; ++k) {
+    const std::uint8_t* other = candidates_[k].attempt.mask.data();
+    for (std::size_t i = 0; i < size; ++i) common[i] |= other[i];
+  }
+  if (extra)
+    for (std::size_t i = 0; i < size; ++i) common[i] |= extra->data()[i];
+  mask_ = common_mask_;
+  std::size_t chosen = 0;
+  for (std::size_t k = 0; k < num_candidates_; ++k) {
+    Candidate& c = candidates_[k];
+    RenderPose(c.pose);
+    c.score = DepthDiscrepancy(&c.explained) + c.penalty;
+    if (c.score < candidates_[chosen].score) chosen = k;
+  }
+  return chosen;
 }
 
 void Tracker::SaveAttempt(Attempt& attempt) const {
@@ -742,6 +884,10 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     // accelerate a limb that no data holds (an arm hidden behind the torso) away.
     if (history_ >= 2)
       predicted.head<6>() += options_.prediction_gain * (previous_ - before_).head<6>();
+    // An arm the last frame did not see starts from, and is held towards, the mirror image of
+    // the arm it did see.
+    for (int side = 0; side < 2; ++side)
+      if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side]) MirrorArm(1 - side, predicted);
     pose = TrackFrame(depth, depth_scale, camera, features, predicted, /*with_smoothness=*/true,
                       source);
   }
@@ -751,7 +897,6 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
   if (!reason.empty()) {
     // Hypotheses, each tracked without the smoothness term (it would pull towards the failed
     // prediction); the best by depth discrepancy wins, the failed pose included.
-    const TrackerSummary failed = summary_;
     const double frame_ms = summary_.total_ms;
     std::vector<Eigen::VectorXd> starts;
     std::vector<double> yaws;  // |turn| of each start from the previous pose
@@ -779,27 +924,23 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       starts.push_back(InitialPose(depth, depth_scale, camera, &mirrored_features_, source));
       yaws.push_back(0);
     }
-    TrackerSummary best_summary = failed;
-    double best_score = failed.discrepancy_m;
-    SaveAttempt(best_attempt_);
     double extra_ms = 0;
+    num_candidates_ = 0;
+    AddCandidate(pose, 0);  // the failed pose
     for (std::size_t h = 0; h < starts.size(); ++h) {
       const bool mirrored = features && h + 1 == starts.size();
       const Eigen::VectorXd candidate =
           TrackFrame(depth, depth_scale, camera, mirrored ? &mirrored_features_ : features,
                      starts[h], /*with_smoothness=*/false, source);
       extra_ms += summary_.total_ms;
-      const double score = summary_.discrepancy_m + options_.recovery_yaw_penalty_m * yaws[h];
-      if (score < best_score) {
-        best_score = score;
-        best_summary = summary_;
-        pose = candidate;
-        SaveAttempt(best_attempt_);
-      }
+      AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h]);
     }
+    const Candidate& chosen = candidates_[ScoreOnCommonMask(nullptr)];
+    TrackerSummary best_summary = chosen.summary;
+    pose = chosen.pose;
+    best_attempt_ = chosen.attempt;
     if (history_ > 0)
-      TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_score, best_summary,
-                       extra_ms);
+      TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_summary, extra_ms);
     KeepAttempt(best_summary, frame_ms + extra_ms, pose);
     summary_.recovery_attempted = true;
     summary_.recovered = FailureReason().empty();
@@ -811,13 +952,23 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     frames_since_arm_check_ = 0;
     const double frame_ms = summary_.total_ms;
     TrackerSummary best_summary = summary_;
-    double best_score = summary_.discrepancy_m;
     double extra_ms = 0;
     SaveAttempt(best_attempt_);
     const bool found = TryArmHypotheses(depth, depth_scale, camera, features, source, pose,
-                                        best_score, best_summary, extra_ms);
+                                        best_summary, extra_ms);
     KeepAttempt(best_summary, frame_ms + extra_ms, pose);
     summary_.arm_found = found;
+  }
+  // Which arms this frame saw: surface matches on the arm's vertices.
+  int arm_matches[2] = {0, 0};
+  for (const SurfaceCorrespondence& m : surface_matches_) {
+    const int side = vertex_arm_side_[static_cast<std::size_t>(m.vertex)];
+    if (side >= 0) ++arm_matches[side];
+  }
+  for (int side = 0; side < 2; ++side) {
+    const bool hidden = options_.mirror_hidden_arm && !arm_mirror_[side].empty() &&
+                        arm_matches[side] < options_.hidden_arm_max_matches;
+    arm_unseen_frames_[side] = hidden ? arm_unseen_frames_[side] + 1 : 0;
   }
   before_ = previous_;
   previous_ = pose;

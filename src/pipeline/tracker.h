@@ -103,6 +103,17 @@ struct TrackerOptions {
   // per frame; starting from the previous pose, the smoothness term holds the solve back and the
   // lag grows). 0 = start from the previous pose (the paper).
   double prediction_gain = 0.8;
+  // An arm the previous frame saw fewer than hidden_arm_max_matches surface matches on (hidden
+  // behind the body in a side view) starts from, and the smoothness term holds it towards, the
+  // mirror image of the other arm when that one was seen more recently: nothing else says where
+  // a hidden arm is, and the neutral prior lets it sink to rest while the person raises both
+  // arms in the scanning turn. (An arm pointing at the camera gets no surface matches either;
+  // it is held by the smoothness term, and the arm behind the body keeps mirroring it.) Depth-
+  // only frames lost (mean joint error above 5 cm) on the default turn 7 / turn 11 / MakeHuman
+  // turn 7 / turn 11 (scripts/eval_tracking.sh, neutral prior): 20 / 32 / 3 / 2 without, 0 / 8 /
+  // 0 / 0 with. Mirroring only from an arm the last frame saw: 1 / 11 / 0 / 0.
+  bool mirror_hidden_arm = true;
+  int hidden_arm_max_matches = 10;
   // Tracking failure (TrackNext): the overlap below min_overlap, or the frame's depth
   // discrepancy (DepthDiscrepancy) above max_discrepancy_m or above failure_discrepancy_ratio
   // times the median of the last discrepancy_window frames. A well tracked Kinect frame scores
@@ -275,6 +286,7 @@ class Tracker {
     discrepancy_count_ = 0;
     unrecovered_run_ = 0;
     frames_since_arm_check_ = 0;
+    arm_unseen_frames_[0] = arm_unseen_frames_[1] = 0;
   }
   // Continues the sequence from `pose` as the previous frame's pose (no velocity), keeping the
   // recent discrepancies: resuming after a gap, or a test of the failure handling.
@@ -407,6 +419,33 @@ class Tracker {
   // of every attempt) become the frame's, the skinner and the render go back to `pose`.
   void KeepAttempt(const TrackerSummary& summary, double total_ms, const Eigen::VectorXd& pose);
   Attempt best_attempt_;
+  // Hypotheses are compared on one person mask, the union of the masks their own tracking
+  // segmented: each attempt segments from its own pose, and a raised arm is a depth region of
+  // its own, so a pose that lost the arm leaves the arm's data out of its mask as well and is not
+  // charged for it (default turn 11, depth only: from frame 228 the near arm, raised towards the
+  // camera, was dropped by a rest-pose hypothesis that scored 28.3 mm against the true pose's
+  // 28.8 mm, each on its own mask, and never found again). With the arm screening's reach mask
+  // below, its depth-only frames lost went from 55 to 49 and its mean joint error from 3.43 to
+  // 2.20 cm.
+  struct Candidate {
+    Eigen::VectorXd pose;
+    TrackerSummary summary;
+    Attempt attempt;
+    double penalty = 0;    // metres, added to the discrepancy on the common mask
+    double score = 0;      // discrepancy on the common mask + penalty
+    double explained = 0;  // of the common mask (TrackerSummary::explained)
+  };
+  // Appends a candidate: `pose`, summary_ and the current attempt (SaveAttempt).
+  std::size_t AddCandidate(const Eigen::VectorXd& pose, double penalty);
+  // Scores the num_candidates_ candidates on the union of their masks and of `extra` (may be
+  // null); returns the index of the lowest score. Leaves mask_ at that union.
+  std::size_t ScoreOnCommonMask(const Image<std::uint8_t>* extra);
+  std::vector<Candidate> candidates_;  // reused: the first num_candidates_ are this frame's
+  std::size_t num_candidates_ = 0;
+  Image<std::uint8_t> common_mask_;
+  // The arm screening's person mask: grown from every arm hypothesis' vertices as well, so that
+  // an arm's data that the current mask leaves out (a depth region of its own) can be found.
+  Image<std::uint8_t> reach_mask_;
   Eigen::VectorXd landmarks_;
   FeatureObservations gated_features_;
   std::vector<int> mirror_;  // per landmark, its left/right counterpart, or -1
@@ -422,11 +461,11 @@ class Tracker {
   // forearm) per side, -1 when the model lacks them.
   void ArmHypotheses(const Eigen::VectorXd& pose, int side);
   // Tracks the best arm hypothesis of each side from `pose` (the frame's best so far, whose
-  // attempt is in best_attempt_) and keeps it in pose / best_score / best_summary /
-  // best_attempt_ when it wins; true when one did. extra_ms accumulates the tracking time.
+  // attempt is in best_attempt_) and keeps it in pose / best_summary / best_attempt_ when it
+  // wins on a common mask; true when one did. extra_ms accumulates the tracking time.
   bool TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_scale,
                         const PinholeCamera& camera, const FeatureObservations* features,
-                        const std::string& source, Eigen::VectorXd& pose, double& best_score,
+                        const std::string& source, Eigen::VectorXd& pose,
                         TrackerSummary& best_summary, double& extra_ms);
   int frames_since_arm_check_ = 0;
   std::vector<Eigen::VectorXd> arm_starts_;  // the first num_arm_starts_ are this side's
@@ -435,6 +474,22 @@ class Tracker {
   // Mean distance (metres) of the skinner's landmarks from previous_landmarks_.
   double LandmarkMotion();
   int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
+  // Per side, the bones between the upper arm and the spine (a clavicle), which an arm
+  // hypothesis sets to rest: a lost arm's clavicle is often turned far off (default turn 11,
+  // depth only: 0.6 rad down), and the upper arm's elevations are relative to it. Depth-only
+  // frames lost on the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11: 25 / 49 / 5 / 11
+  // with the clavicle kept, 20 / 32 / 3 / 2 set to rest.
+  std::vector<int> arm_roots_[2];
+  // Per side, (bone, its mirror bone) for the arm's chain: its roots, the upper arm and every
+  // bone below it; empty when a bone has no mirror. vertex_arm_side_: the side whose arm chain
+  // moves each vertex most, or -1.
+  std::vector<std::pair<int, int>> arm_mirror_[2];
+  std::vector<int> vertex_arm_side_;
+  // Per arm, the frames in a row (up to the last tracked one) that had too few surface matches
+  // on it (mirror_hidden_arm); the arm unseen longer mirrors the other.
+  int arm_unseen_frames_[2] = {0, 0};
+  // Sets the other arm's joint angles in `pose` to the mirror image of arm `from`'s.
+  void MirrorArm(int from, Eigen::VectorXd& pose) const;
   // TrackNext's history: the last two poses (history_ of them valid).
   Eigen::VectorXd previous_;
   Eigen::VectorXd before_;

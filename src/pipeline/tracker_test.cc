@@ -25,62 +25,80 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A short, quarter-area sequence (320x240, intrinsics halved): the default model raising an arm
-// (half a second of "arms"), simulated once for every test of this file.
-constexpr int kFrames = 16;
-
-fs::path SequenceFolder() {
-  return fs::temp_directory_path() / ("bodies_tracker_test_" + std::to_string(::getpid()));
+// Simulates the default model with `o` into a temporary folder named after `name`, removed at
+// exit.
+std::string Simulated(const std::string& name, const SimulatorOptions& o) {
+  static std::vector<fs::path> folders;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("bodies_tracker_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  if (folders.empty()) {
+    std::atexit([] {
+      for (const fs::path& folder : folders) fs::remove_all(folder);
+    });
+  }
+  folders.push_back(dir);
+  SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
+  return dir.string();
 }
 
+// A short, quarter-area sequence (320x240, intrinsics halved), simulated once per test binary.
+std::string QuarterSequence(const std::string& name, const std::string& motion, std::uint64_t seed,
+                            int frames) {
+  SimulatorOptions o;
+  o.seed = seed;
+  o.frames = frames;
+  o.motion = motion;
+  o.rgb = false;
+  o.camera.width = 320;
+  o.camera.height = 240;
+  o.camera.fx = o.camera.fy = 570.3 / 2;
+  o.camera.cx = 159.5;
+  o.camera.cy = 119.5;
+  return Simulated(name, o);
+}
+
+// Half a second of "arms": the default model raising an arm.
+constexpr int kFrames = 16;
 const std::string& SmallSequence() {
-  static const std::string folder = [] {
-    const fs::path dir = SequenceFolder();
-    fs::remove_all(dir);
-    SimulatorOptions o;
-    o.seed = 3;
-    o.frames = kFrames;
-    o.motion = "arms";
-    o.rgb = false;
-    o.camera.width = 320;
-    o.camera.height = 240;
-    o.camera.fx = o.camera.fy = 570.3 / 2;
-    o.camera.cx = 159.5;
-    o.camera.cy = 119.5;
-    SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
-    std::atexit([] { fs::remove_all(SequenceFolder()); });
-    return dir.string();
-  }();
+  static const std::string folder = QuarterSequence("arms", "arms", 3, kFrames);
   return folder;
 }
 
-// Mean 3D error (metres) of the 15 tracker joints over the tracked frames, against gt.json.
+// Over the tracked frames, against gt.json: the mean 3D error (metres) of the 15 tracker joints,
+// the mean overlap, and the frames whose mean joint error is above 5 cm (scripts/eval_tracking.sh's
+// lost frames).
 struct TrackingResult {
   double mean_joint_error_m = 0;
   double mean_overlap = 0;
+  int lost_frames = 0;
 };
 
-TrackingResult TrackAndScore(const TrackingSessionOptions& options) {
+TrackingResult TrackAndScore(const TrackingSessionOptions& options,
+                             const std::string& folder = SmallSequence()) {
   const BodyModel& model = DefaultBodyModel();
-  SequenceReader reader(SmallSequence());
-  const Eigen::VectorXd shape = ShapeFromGroundTruth(model, SmallSequence());
-  std::ifstream in(fs::path(SmallSequence()) / "gt" / "gt.json");
+  SequenceReader reader(folder);
+  const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
+  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
   const nlohmann::json gt = nlohmann::json::parse(in);
   TrackingResult result;
   int count = 0;
   int frames = 0;
   TrackSequence(model, shape, reader, options, [&](const TrackedFrame& frame) {
     const nlohmann::json& joints = gt["frames"][frame.index]["joints_camera"];
+    double frame_error = 0;
     for (std::size_t j = 0; j < model.landmarks.size(); ++j) {
       const auto truth = joints[model.landmarks[j].name].get<std::vector<double>>();
-      result.mean_joint_error_m +=
+      frame_error +=
           (frame.joints_camera[j] - Eigen::Vector3d(truth[0], truth[1], truth[2])).norm();
       ++count;
     }
+    result.mean_joint_error_m += frame_error;
+    result.lost_frames += frame_error / static_cast<double>(model.landmarks.size()) > 0.05;
     result.mean_overlap += frame.summary.overlap;
     ++frames;
   });
-  EXPECT_EQ(frames, kFrames);
+  EXPECT_EQ(frames, reader.num_frames());
   result.mean_joint_error_m /= count;
   result.mean_overlap /= frames;
   return result;
@@ -287,23 +305,12 @@ TEST(Tracker, FindsALostArmAgainFromTheArmHypotheses) {
 // A one-frame, full-size simulated sequence of the default model in a temporary folder named
 // after `name` (removed at exit): the frames the single-frame tests below track.
 std::string OneFrameSequence(const std::string& name, std::uint64_t seed, bool noise) {
-  static std::vector<fs::path> folders;
-  const fs::path dir = fs::temp_directory_path() /
-                       ("bodies_tracker_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  if (folders.empty()) {
-    std::atexit([] {
-      for (const fs::path& folder : folders) fs::remove_all(folder);
-    });
-  }
-  folders.push_back(dir);
   SimulatorOptions o;
   o.seed = seed;
   o.frames = 1;
   o.noise = noise;
   o.rgb = false;
-  SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
-  return dir.string();
+  return Simulated(name, o);
 }
 
 // The true pose (camera frame) of frame 0 of a simulated sequence, from its gt.json.
@@ -311,6 +318,61 @@ Eigen::VectorXd TruePose(const std::string& folder) {
   std::ifstream in(fs::path(folder) / "gt" / "gt.json");
   const auto values = nlohmann::json::parse(in)["frames"][0]["pose"].get<std::vector<double>>();
   return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+// Two seconds of the turn's side view (full size: at quarter area the side view is not tracked
+// well enough to tell): the body turns from 80 to 100 degrees away from the camera while both
+// arms rise sideways from rest to 20 degrees above horizontal and fall again, one of them behind
+// the body. Tracked from depth alone from the true pose of frame 0; returns
+// the mean error (metres) over the frames of the hand that is farther from the camera, and in
+// *lost the frames whose mean joint error is above 5 cm.
+double HiddenHandError(const TrackerOptions& options, int* lost) {
+  SimulatorOptions o;
+  o.seed = 7;
+  o.frames = 60;
+  o.motion = "turn";
+  o.motion_options.turn_start_rad = 80 * M_PI / 180;
+  o.motion_options.turn_rad = 20 * M_PI / 180;
+  o.motion_options.turn_arm_cycles = 1;
+  o.rgb = false;
+  static const std::string folder = Simulated("side", o);
+  const BodyModel& model = DefaultBodyModel();
+  SequenceReader reader(folder);
+  const SequenceInfo& info = reader.info();
+  Tracker tracker(model, ShapeFromGroundTruth(model, folder), options);
+  tracker.ContinueFrom(TruePose(folder));
+  std::ifstream in(fs::path(folder) / "gt" / "gt.json");
+  const nlohmann::json gt = nlohmann::json::parse(in);
+  Image<std::uint16_t> depth;
+  Eigen::VectorXd joints;
+  double error = 0;
+  *lost = 0;
+  for (int f = 1; f < reader.num_frames(); ++f) {
+    reader.ReadDepth(f, depth);
+    tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
+    const nlohmann::json& truth = gt["frames"][f]["joints_camera"];
+    const auto left = truth["left_hand"].get<std::vector<double>>();
+    const auto right = truth["right_hand"].get<std::vector<double>>();
+    const bool left_far = left[2] > right[2];
+    const std::vector<double>& far = left_far ? left : right;
+    tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
+    const int hand = model.FindLandmark(left_far ? "left_hand" : "right_hand");
+    error += (joints.segment<3>(3 * hand) - Eigen::Vector3d(far[0], far[1], far[2])).norm();
+    *lost += FrameJointError(tracker, f, folder) > 0.05;
+  }
+  return error / (reader.num_frames() - 1);
+}
+
+TEST(Tracker, AnArmBehindTheBodyFollowsTheMirrorImageOfTheSeenOne) {
+  int lost_mirrored = 0, lost_sinking = 0;
+  const double mirrored = HiddenHandError(TrackerOptions{}, &lost_mirrored);
+  TrackerOptions sinking;
+  sinking.mirror_hidden_arm = false;
+  const double sunk = HiddenHandError(sinking, &lost_sinking);
+  std::printf("hand behind the body: %.1f mm mirrored (%d frames over 5 cm), %.1f mm not (%d)\n",
+              1000 * mirrored, lost_mirrored, 1000 * sunk, lost_sinking);
+  EXPECT_LT(mirrored, 0.5 * sunk);             // 128 mm against 303 mm
+  EXPECT_LT(2 * lost_mirrored, lost_sinking);  // 4 frames against 28
 }
 
 // The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
