@@ -4,9 +4,10 @@
 // frame once from each of them (no smoothness, no features) to show where the energies lead.
 //
 // Usage: track_probe SEQ RESULT_JSON --frames A,B,... [--model SPEC] [--basis NAME]
-//                    [--config FILE]
+//                    [--config FILE] [--prior FILE]
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "energy/pose_prior.h"
 #include "io/sequence.h"
 #include "model/model_spec.h"
 #include "pipeline/fit_settings.h"
@@ -57,7 +59,7 @@ double LandmarkError(bodies::Skinner& skinner, const Eigen::VectorXd& a, const E
 
 int main(int argc, char** argv) {
   CLI::App app("Scores and re-tracks the true and the fitted pose of chosen frames");
-  std::string sequence, result_path, spec = "default", basis, config;
+  std::string sequence, result_path, spec = "default", basis, config, prior_path;
   std::vector<int> frames;
   app.add_option("sequence", sequence)->required();
   app.add_option("result", result_path)->required();
@@ -65,6 +67,7 @@ int main(int argc, char** argv) {
   app.add_option("--model", spec);
   app.add_option("--basis", basis);
   app.add_option("--config", config);
+  app.add_option("--prior", prior_path, "A bodies train-prior file (default: the neutral prior)");
   CLI11_PARSE(app, argc, argv);
   try {
     using namespace bodies;
@@ -78,10 +81,13 @@ int main(int argc, char** argv) {
     const nlohmann::json gt = nlohmann::json::parse(gt_file);
     const nlohmann::json result = nlohmann::json::parse(result_file);
     SequenceReader reader(sequence);
+    std::optional<PosePrior> prior;
+    if (!prior_path.empty()) prior = PosePrior::Load(prior_path);
+    const PosePrior* prior_ptr = prior ? &*prior : nullptr;
     TrackerOptions score_options = settings.tracker;
     score_options.outer_iterations = 0;
-    Tracker scorer(model, shape, score_options);
-    Tracker tracker(model, shape, settings.tracker);
+    Tracker scorer(model, shape, score_options, prior_ptr);
+    Tracker tracker(model, shape, settings.tracker, prior_ptr);
     Skinner skinner(model);
     skinner.SetShape(shape);
     Image<std::uint16_t> depth;
