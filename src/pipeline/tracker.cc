@@ -770,8 +770,7 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
     num_candidates_ = 0;
     const std::size_t arm =
         AddCandidate(candidate, options_.recovery_arm_motion_penalty * LandmarkMotion());
-    const std::size_t kept = num_candidates_++;
-    if (candidates_.size() < num_candidates_) candidates_.resize(num_candidates_);
+    const std::size_t kept = NewCandidate();
     Candidate& best = candidates_[kept];
     best.pose = pose;
     best.summary = best_summary;
@@ -793,9 +792,14 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
   return found;
 }
 
-std::size_t Tracker::AddCandidate(const Eigen::VectorXd& pose, double penalty) {
+std::size_t Tracker::NewCandidate() {
   const std::size_t index = num_candidates_++;
   if (candidates_.size() < num_candidates_) candidates_.resize(num_candidates_);
+  return index;
+}
+
+std::size_t Tracker::AddCandidate(const Eigen::VectorXd& pose, double penalty) {
+  const std::size_t index = NewCandidate();
   Candidate& c = candidates_[index];
   c.pose = pose;
   c.summary = summary_;

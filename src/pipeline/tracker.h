@@ -435,6 +435,8 @@ class Tracker {
     double score = 0;      // discrepancy on the common mask + penalty
     double explained = 0;  // of the common mask (TrackerSummary::explained)
   };
+  // The index of one more candidate slot (candidates_ grows only when it must).
+  std::size_t NewCandidate();
   // Appends a candidate: `pose`, summary_ and the current attempt (SaveAttempt).
   std::size_t AddCandidate(const Eigen::VectorXd& pose, double penalty);
   // Scores the num_candidates_ candidates on the union of their masks and of `extra` (may be
