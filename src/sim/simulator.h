@@ -31,7 +31,7 @@ struct SimulatorOptions {
   std::uint64_t subject_seed = 0;
   int frames = 300;
   double fps = 30.0;
-  std::string motion = "turn";  // turn | walk | arms | bvh:FILE
+  std::string motion = "turn";             // turn | walk | arms | bvh:FILE
   ProceduralMotionOptions motion_options;  // of turn, walk and arms
   SubjectOptions subject;
   bool noise = true;  // Kinect v1 model; false = ideal depth rounded to mm
