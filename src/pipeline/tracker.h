@@ -107,11 +107,13 @@ struct TrackerOptions {
   // behind the body in a side view) starts from, and the smoothness term holds it towards, the
   // mirror image of the other arm when that one was seen more recently: nothing else says where
   // a hidden arm is, and the neutral prior lets it sink to rest while the person raises both
-  // arms in the scanning turn. (An arm pointing at the camera gets no surface matches either;
-  // it is held by the smoothness term, and the arm behind the body keeps mirroring it.) Depth-
-  // only frames lost (mean joint error above 5 cm) on the default turn 7 / turn 11 / MakeHuman
-  // turn 7 / turn 11 (scripts/eval_tracking.sh, neutral prior): 20 / 32 / 3 / 2 without, 0 / 8 /
-  // 0 / 0 with. Mirroring only from an arm the last frame saw: 1 / 11 / 0 / 0.
+  // arms in the scanning turn. This assumes the scanning protocol's symmetric arms: an arm held
+  // differently from the other while hidden is wrong until it is seen again. (An arm pointing at
+  // the camera gets no surface matches either; it is held by the smoothness term, and the arm
+  // behind the body keeps mirroring it.) Depth- only frames lost (mean joint error above 5 cm) on
+  // the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11 (scripts/eval_tracking.sh, neutral
+  // prior): 20 / 32 / 3 / 2 without, 0 / 8 / 0 / 0 with. Mirroring only from an arm the last frame
+  // saw: 1 / 11 / 0 / 0.
   bool mirror_hidden_arm = true;
   int hidden_arm_max_matches = 10;
   // Tracking failure (TrackNext): the overlap below min_overlap, or the frame's depth
