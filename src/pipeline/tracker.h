@@ -110,7 +110,7 @@ struct TrackerOptions {
   // arms in the scanning turn. This assumes the scanning protocol's symmetric arms: an arm held
   // differently from the other while hidden is wrong until it is seen again. (An arm pointing at
   // the camera gets no surface matches either; it is held by the smoothness term, and the arm
-  // behind the body keeps mirroring it.) Depth- only frames lost (mean joint error above 5 cm) on
+  // behind the body keeps mirroring it.) Depth-only frames lost (mean joint error above 5 cm) on
   // the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11 (scripts/eval_tracking.sh, neutral
   // prior): 20 / 32 / 3 / 2 without, 0 / 8 / 0 / 0 with. Mirroring only from an arm the last frame
   // saw: 1 / 11 / 0 / 0.
