@@ -21,6 +21,14 @@ constexpr int kContourCell = 8;
 // Tracker::GrazingBand counts at most this many pixels.
 constexpr int kMaxGrazingBand = 4;
 
+// into |= from, pixel by pixel (two masks of one size).
+void UniteMask(const Image<std::uint8_t>& from, Image<std::uint8_t>& into) {
+  BODIES_CHECK(from.size() == into.size(), "masks of different sizes");
+  const std::uint8_t* in = from.data();
+  std::uint8_t* out = into.data();
+  for (std::size_t i = 0; i < into.size(); ++i) out[i] |= in[i];
+}
+
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
@@ -741,9 +749,7 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
         seeds_.push_back(posed_.segment<3>(3 * i).cast<float>());
     }
     segmenter_.SegmentFromSeeds(points_, floor, seeds_, &reach_mask_);
-    const Image<std::uint8_t>& best_mask = best_attempt_.mask;
-    for (std::size_t i = 0; i < reach_mask_.size(); ++i)
-      reach_mask_.data()[i] |= best_mask.data()[i];
+    UniteMask(best_attempt_.mask, reach_mask_);
     mask_ = reach_mask_;
     RenderPose(pose);
     double explained = 0;
@@ -758,10 +764,7 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
         best_start = static_cast<int>(h);
       }
     }
-    if (best_start < 0) {
-      RestoreAttempt(best_attempt_);
-      continue;
-    }
+    if (best_start < 0) continue;
     const Eigen::VectorXd candidate = TrackFrame(depth, depth_scale, camera, features,
                                                  arm_starts_[static_cast<std::size_t>(best_start)],
                                                  /*with_smoothness=*/false, source);
@@ -787,7 +790,6 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
       best_attempt_ = tracked.attempt;
       found = true;
     }
-    RestoreAttempt(best_attempt_);
   }
   return found;
 }
@@ -811,14 +813,9 @@ std::size_t Tracker::AddCandidate(const Eigen::VectorXd& pose, double penalty) {
 std::size_t Tracker::ScoreOnCommonMask(const Image<std::uint8_t>* extra) {
   BODIES_CHECK(num_candidates_ > 0, "no candidate to score");
   common_mask_ = candidates_[0].attempt.mask;
-  std::uint8_t* common = common_mask_.data();
-  const std::size_t size = common_mask_.size();
-  for (std::size_t k = 1; k < num_candidates_; ++k) {
-    const std::uint8_t* other = candidates_[k].attempt.mask.data();
-    for (std::size_t i = 0; i < size; ++i) common[i] |= other[i];
-  }
-  if (extra)
-    for (std::size_t i = 0; i < size; ++i) common[i] |= extra->data()[i];
+  for (std::size_t k = 1; k < num_candidates_; ++k)
+    UniteMask(candidates_[k].attempt.mask, common_mask_);
+  if (extra) UniteMask(*extra, common_mask_);
   mask_ = common_mask_;
   std::size_t chosen = 0;
   for (std::size_t k = 0; k < num_candidates_; ++k) {

@@ -466,7 +466,8 @@ class Tracker {
   void ArmHypotheses(const Eigen::VectorXd& pose, int side);
   // Tracks the best arm hypothesis of each side from `pose` (the frame's best so far, whose
   // attempt is in best_attempt_) and keeps it in pose / best_summary / best_attempt_ when it
-  // wins on a common mask; true when one did. extra_ms accumulates the tracking time.
+  // wins on a common mask; true when one did. extra_ms accumulates the tracking time. Leaves
+  // the frame's buffers at the last attempt: the caller's KeepAttempt restores the best.
   bool TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_scale,
                         const PinholeCamera& camera, const FeatureObservations* features,
                         const std::string& source, Eigen::VectorXd& pose,
