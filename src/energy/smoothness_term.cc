@@ -25,21 +25,32 @@ void SmoothnessTerm::SetPreviousPose(const Eigen::VectorXd& previous_pose) {
   has_previous_ = true;
 }
 
+void SmoothnessTerm::SetColumnScale(const Eigen::VectorXd& scale) {
+  BODIES_CHECK(scale.size() > kRootSize && scale.allFinite() && (scale.array() >= 0).all(),
+               "column scale");
+  scale_ = scale;
+  has_scale_ = true;
+}
+
 int SmoothnessTerm::FirstColumn() const { return options_.include_root ? 0 : kRootSize; }
 
 double SmoothnessTerm::Cost(const Skinner& skinner) {
   BODIES_CHECK(skinner.pose().size() == previous_.size(), "previous pose size");
   const int first = FirstColumn();
   const Eigen::Index n = previous_.size() - first;
-  return options_.weight * (skinner.pose().tail(n) - previous_.tail(n)).squaredNorm();
+  const auto change = (skinner.pose().tail(n) - previous_.tail(n)).array();
+  if (!has_scale_) return options_.weight * change.square().sum();
+  BODIES_CHECK(scale_.size() == previous_.size(), "column scale size");
+  return options_.weight * (scale_.tail(n).array() * change.square()).sum();
 }
 
 void SmoothnessTerm::Linearize(const Skinner& skinner, NormalEquations& equations) {
   BODIES_CHECK(skinner.pose().size() == previous_.size() && equations.size() == previous_.size(),
                "previous pose size");
   const int first = FirstColumn();
-  const double w = options_.weight;
+  BODIES_CHECK(!has_scale_ || scale_.size() == previous_.size(), "column scale size");
   for (Eigen::Index c = first; c < previous_.size(); ++c) {
+    const double w = has_scale_ ? options_.weight * scale_[c] : options_.weight;
     const double r = skinner.pose()[c] - previous_[c];
     equations.JtJ(c, c) += w;
     equations.Jtr[c] += w * r;

@@ -4,8 +4,9 @@
 // the joint angles towards the previous frame's (zero angular velocity). Optionally the root
 // translation (metres) and rotation (radians) are included as well, with the same weight.
 //
-// Residual layout: sqrt(w) (b_t - b_(t-1)) over pose columns [first, P), first = 0 with the root,
-// else 6 (joint angles only); Jacobian the identity on those columns.
+// Residual layout: sqrt(w s_c) (b_t - b_(t-1)) over pose columns c in [first, P), first = 0 with
+// the root, else 6 (joint angles only); Jacobian diagonal on those columns. s_c, a per-column
+// multiplier, is 1 unless set (SetColumnScale: the tracker holds a limb no data sees harder).
 
 #include "energy/pose_term.h"
 
@@ -28,6 +29,9 @@ class SmoothnessTerm final : public PoseTerm {
   // The previous frame's pose (model.pose_size() values); until set, the term is inactive.
   void SetPreviousPose(const Eigen::VectorXd& previous_pose);
   void ClearPreviousPose() { has_previous_ = false; }
+  // Multipliers s_c of the weight per pose column (pose_size() values, each >= 0) until cleared.
+  void SetColumnScale(const Eigen::VectorXd& scale);
+  void ClearColumnScale() { has_scale_ = false; }
 
   std::string_view name() const override { return "smoothness"; }
   bool active() const override { return options_.weight > 0 && has_previous_; }
@@ -39,7 +43,9 @@ class SmoothnessTerm final : public PoseTerm {
 
   SmoothnessTermOptions options_;
   Eigen::VectorXd previous_;
+  Eigen::VectorXd scale_;
   bool has_previous_ = false;
+  bool has_scale_ = false;
 };
 
 }  // namespace bodies

@@ -41,6 +41,26 @@ TEST(SmoothnessTerm, PenalisesJointAngleChangesOnlyByDefault) {
   EXPECT_NEAR(with_root.Cost(skinner), 2.0 * (6 * 0.25 + 0.01 + 0.04), 1e-14);
 }
 
+TEST(SmoothnessTerm, AColumnScaleMultipliesTheWeightOfThatColumnUntilCleared) {
+  const BodyModel model = BranchedCylinder();
+  Skinner skinner(model);
+  SmoothnessTermOptions options;
+  options.weight = 2.0;
+  SmoothnessTerm term(options);
+  const Eigen::VectorXd previous = Eigen::VectorXd::Zero(model.pose_size());
+  term.SetPreviousPose(previous);
+  Eigen::VectorXd pose = previous;
+  pose[6] = 0.1;
+  pose[10] = -0.2;
+  skinner.SetPose(pose);
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(model.pose_size());
+  scale[10] = 30.0;
+  term.SetColumnScale(scale);
+  EXPECT_NEAR(term.Cost(skinner), 2.0 * (0.01 + 30.0 * 0.04), 1e-14);
+  term.ClearColumnScale();
+  EXPECT_NEAR(term.Cost(skinner), 2.0 * (0.01 + 0.04), 1e-15);
+}
+
 TEST(SmoothnessTerm, LinearizationMatchesFiniteDifferencesOfItsCost) {
   const BodyModel model = BranchedCylinder();
   Skinner skinner(model);
@@ -51,9 +71,17 @@ TEST(SmoothnessTerm, LinearizationMatchesFiniteDifferencesOfItsCost) {
     SmoothnessTerm term(options);
     term.SetPreviousPose(testing::RandomPose(model, rng));
     const Eigen::VectorXd pose = testing::RandomPose(model, rng);
-    const testing::LinearizationErrors errors = testing::CheckGradient(term, skinner, pose);
-    EXPECT_LT(errors.gradient, 1e-8);  // quadratic: central differences are exact up to rounding
-    EXPECT_LT(errors.cost, 1e-14);
+    for (const bool scaled : {false, true}) {
+      if (scaled) {
+        std::uniform_real_distribution<double> uniform(0.0, 50.0);
+        Eigen::VectorXd scale(model.pose_size());
+        for (Eigen::Index c = 0; c < scale.size(); ++c) scale[c] = uniform(rng);
+        term.SetColumnScale(scale);
+      }
+      const testing::LinearizationErrors errors = testing::CheckGradient(term, skinner, pose);
+      EXPECT_LT(errors.gradient, 1e-8);  // quadratic: central differences are exact up to rounding
+      EXPECT_LT(errors.cost, 1e-14);
+    }
   }
 }
 

@@ -70,10 +70,13 @@ void TrackerOptions::Check() const {
   require(surface_to_centre_depth_m >= 0, "surface_to_centre_depth_m must be >= 0");
   require(prediction_gain >= 0 && prediction_gain <= 1, "prediction_gain must be in [0, 1]");
   require(hidden_arm_max_matches >= 0, "hidden_arm_max_matches must be >= 0");
+  require(std::isfinite(hidden_arm_smoothness_scale) && hidden_arm_smoothness_scale >= 1,
+          "hidden_arm_smoothness_scale must be >= 1");
   require(max_discrepancy_m > 0, "max_discrepancy_m must be > 0");
   require(failure_discrepancy_ratio >= 1, "failure_discrepancy_ratio must be >= 1");
   require(discrepancy_window >= 1, "discrepancy_window must be >= 1");
-  require(recovery_yaw_penalty_m >= 0, "recovery_yaw_penalty_m must be >= 0");
+  require(recovery_yaw_penalty_m >= 0 && recovery_motion_penalty >= 0,
+          "recovery_yaw_penalty_m and recovery_motion_penalty must be >= 0");
   require(max_unrecovered_frames >= 0 && arm_check_interval >= 0,
           "max_unrecovered_frames and arm_check_interval must be >= 0");
   require(recovery_arm_motion_penalty >= 0, "recovery_arm_motion_penalty must be >= 0");
@@ -927,14 +930,23 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     }
     double extra_ms = 0;
     num_candidates_ = 0;
-    AddCandidate(pose, 0);  // the failed pose
+    // Each candidate is charged for its joints' motion from the previous frame
+    // (recovery_motion_penalty); LandmarkMotion reads the skinner, left at the candidate's pose.
+    const double motion_penalty = history_ > 0 ? options_.recovery_motion_penalty : 0.0;
+    if (history_ > 0) {
+      skinner_.SetPose(previous_);
+      skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
+      skinner_.SetPose(pose);
+    }
+    AddCandidate(pose, motion_penalty > 0 ? motion_penalty * LandmarkMotion() : 0.0);  // failed
     for (std::size_t h = 0; h < starts.size(); ++h) {
       const bool mirrored = features && h + 1 == starts.size();
       const Eigen::VectorXd candidate =
           TrackFrame(depth, depth_scale, camera, mirrored ? &mirrored_features_ : features,
                      starts[h], /*with_smoothness=*/false, source);
       extra_ms += summary_.total_ms;
-      AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h]);
+      const double motion = motion_penalty > 0 ? motion_penalty * LandmarkMotion() : 0.0;
+      AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h] + motion);
     }
     const Candidate& chosen = candidates_[ScoreOnCommonMask(nullptr)];
     TrackerSummary best_summary = chosen.summary;
@@ -971,6 +983,20 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
                         arm_matches[side] < options_.hidden_arm_max_matches;
     arm_unseen_frames_[side] = hidden ? arm_unseen_frames_[side] + 1 : 0;
   }
+  // An arm the final pose does not see either takes the mirror image of the other
+  // (mirror_hidden_arm); its few matches belonged to the arm as it was.
+  bool mirrored = false;
+  for (int side = 0; side < 2; ++side) {
+    if (arm_unseen_frames_[side] <= arm_unseen_frames_[1 - side]) continue;
+    MirrorArm(1 - side, pose);
+    const auto on_arm = [&](const auto& match) {
+      return vertex_arm_side_[static_cast<std::size_t>(match.vertex)] == side;
+    };
+    std::erase_if(surface_matches_, on_arm);
+    std::erase_if(contour_matches_, on_arm);
+    mirrored = true;
+  }
+  if (mirrored) RenderPose(pose);
   before_ = previous_;
   previous_ = pose;
   history_ = std::min(history_ + 1, 2);
@@ -1025,6 +1051,23 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   Eigen::VectorXd pose = previous_pose;
   if (with_smoothness) {
     problem_.smoothness().SetPreviousPose(previous_pose);
+    // An arm the last frame did not see is held harder (hidden_arm_smoothness_scale).
+    smoothness_scale_.setOnes(previous_pose.size());
+    bool scaled = false;
+    for (int side = 0; side < 2; ++side) {
+      if (arm_unseen_frames_[side] == 0) continue;
+      for (const auto& [bone, mirror] : arm_mirror_[side]) {
+        const int column = PoseColumn(model_, bone);
+        if (column < 0) continue;
+        smoothness_scale_.segment<3>(column).setConstant(options_.hidden_arm_smoothness_scale);
+        scaled = true;
+      }
+    }
+    if (scaled) {
+      problem_.smoothness().SetColumnScale(smoothness_scale_);
+    } else {
+      problem_.smoothness().ClearColumnScale();
+    }
   } else {
     problem_.smoothness().ClearPreviousPose();
   }

@@ -107,15 +107,26 @@ struct TrackerOptions {
   // behind the body in a side view) starts from, and the smoothness term holds it towards, the
   // mirror image of the other arm when that one was seen more recently: nothing else says where
   // a hidden arm is, and the neutral prior lets it sink to rest while the person raises both
-  // arms in the scanning turn. This assumes the scanning protocol's symmetric arms: an arm held
-  // differently from the other while hidden is wrong until it is seen again. (An arm pointing at
-  // the camera gets no surface matches either; it is held by the smoothness term, and the arm
-  // behind the body keeps mirroring it.) Depth-only frames lost (mean joint error above 5 cm) on
-  // the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11 (scripts/eval_tracking.sh, neutral
-  // prior): 20 / 32 / 3 / 2 without, 0 / 8 / 0 / 0 with. Mirroring only from an arm the last frame
-  // saw: 1 / 11 / 0 / 0.
+  // arms in the scanning turn. An arm that the frame's final pose still does not see is then set
+  // to that mirror image (its few matches dropped): the solve only holds it softly, and the
+  // recovery hypotheses are tracked without the smoothness term, so nothing at all holds it
+  // there. This assumes the scanning protocol's symmetric arms: an arm held differently from
+  // the other while hidden is wrong until it is seen again. Depth-only frames lost (mean joint
+  // error above 5 cm) on the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11
+  // (scripts/eval_tracking.sh, neutral prior): 20 / 32 / 3 / 2 without, 0 / 8 / 0 / 0 with the
+  // prediction mirrored. Mirroring only from an arm the last frame saw: 1 / 11 / 0 / 0. Setting
+  // the final pose's hidden arm too, over 12 depth-only turns (the default model's seeds 3, 5, 7,
+  // 11, 13, 17, 19, 23, MakeHuman's 3, 5, 7, 11): 42 lost frames become 10.
   bool mirror_hidden_arm = true;
   int hidden_arm_max_matches = 10;
+  // The smoothness weight on the joint angles of an arm the previous frame did not see (fewer
+  // than hidden_arm_max_matches surface matches: behind the body, or pointing at the camera,
+  // where the grazing sides of the arm leave no data and its end is cut from the person mask
+  // by its shadow) is multiplied by this. With no data the neutral prior, as strong as the
+  // smoothness term, moves such an arm halfway to rest in every frame. Over the 12 depth-only
+  // turns above, with the mirroring: 10 lost frames at 1, 6 at 30; 31 on the default turn 11
+  // alone at 100 (the arm then lags far behind a real raise). 1 = no change.
+  double hidden_arm_smoothness_scale = 30;
   // Tracking failure (TrackNext): the overlap below min_overlap, or the frame's depth
   // discrepancy (DepthDiscrepancy) above max_discrepancy_m or above failure_discrepancy_ratio
   // times the median of the last discrepancy_window frames. A well tracked Kinect frame scores
@@ -141,6 +152,13 @@ struct TrackerOptions {
   // side looks almost the same turned by 180 degrees; continuity decides).
   std::vector<double> recovery_yaw_offsets_rad = {0.0, 0.4363323129985824, -0.4363323129985824};
   double recovery_yaw_penalty_m = 0.01;
+  // ... plus this much per metre of the joints' mean motion from the previous frame (the failed
+  // pose is charged for its own motion too). In a side view both arms raised end-on to the
+  // camera and both arms hanging explain the depth about equally well, so that without it a
+  // rest-pose hypothesis that drops both hands 0.9 m within a frame won by 1-2 mm. Depth-only
+  // frames lost over the 12 turns of mirror_hidden_arm, trained CMU prior: 86 without, 25 at
+  // 0.02; neutral prior: 6 either way.
+  double recovery_motion_penalty = 0.02;
   // Recovery of a lost arm (one hanging in front of the torso while the person holds it up, or
   // hidden behind the body where nothing pulls it out): from the best hypothesis, each upper arm
   // in turn is set to these elevations above horizontal in the body's frontal plane and to these
@@ -495,6 +513,8 @@ class Tracker {
   int arm_unseen_frames_[2] = {0, 0};
   // Sets the other arm's joint angles in `pose` to the mirror image of arm `from`'s.
   void MirrorArm(int from, Eigen::VectorXd& pose) const;
+  // Per pose column, the smoothness weight's multiplier (hidden_arm_smoothness_scale).
+  Eigen::VectorXd smoothness_scale_;
   // TrackNext's history: the last two poses (history_ of them valid).
   Eigen::VectorXd previous_;
   Eigen::VectorXd before_;
