@@ -194,6 +194,11 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     }
     if (!complete) arm_mirror_[side].clear();
   }
+  landmark_on_arm_.assign(model_.landmarks.size(), false);
+  for (std::size_t j = 0; j < model_.landmarks.size(); ++j) {
+    const int bone = model_.landmarks[j].bone;
+    landmark_on_arm_[j] = bone >= 0 && bone_side[static_cast<std::size_t>(bone)] >= 0;
+  }
   for (int v = 0; v < model_.num_vertices(); ++v) {
     int dominant = -1;
     double most = 0;
@@ -705,6 +710,11 @@ void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
     add(SwingToward(rest, Eigen::Vector3d::UnitZ(), swing));
 }
 
+void Tracker::MirrorHiddenArm(Eigen::VectorXd& pose) const {
+  for (int side = 0; side < 2; ++side)
+    if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side]) MirrorArm(1 - side, pose);
+}
+
 void Tracker::MirrorArm(int from, Eigen::VectorXd& pose) const {
   // The person's mirror plane is the model's x = 0 plane: M R M with M = diag(-1, 1, 1).
   const Eigen::Matrix3d flip = Eigen::Vector3d(-1, 1, 1).asDiagonal();
@@ -719,13 +729,14 @@ void Tracker::MirrorArm(int from, Eigen::VectorXd& pose) const {
   }
 }
 
-double Tracker::LandmarkMotion() {
+double Tracker::LandmarkMotion(bool arms_only) {
   skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
   const Eigen::Index count = landmarks_.size() / 3;
   if (count == 0 || previous_landmarks_.size() != landmarks_.size()) return 0;
   double sum = 0;
   for (Eigen::Index j = 0; j < count; ++j)
-    sum += (landmarks_.segment<3>(3 * j) - previous_landmarks_.segment<3>(3 * j)).norm();
+    if (!arms_only || landmark_on_arm_[static_cast<std::size_t>(j)])
+      sum += (landmarks_.segment<3>(3 * j) - previous_landmarks_.segment<3>(3 * j)).norm();
   return sum / static_cast<double>(count);
 }
 
@@ -768,10 +779,14 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
       }
     }
     if (best_start < 0) continue;
-    const Eigen::VectorXd candidate = TrackFrame(depth, depth_scale, camera, features,
-                                                 arm_starts_[static_cast<std::size_t>(best_start)],
-                                                 /*with_smoothness=*/false, source);
+    Eigen::VectorXd candidate = TrackFrame(depth, depth_scale, camera, features,
+                                           arm_starts_[static_cast<std::size_t>(best_start)],
+                                           /*with_smoothness=*/false, source);
     extra_ms += summary_.total_ms;
+    // Scored as it would be kept: with the arm hidden longer mirrored (the solve ran without
+    // the smoothness term that holds it).
+    MirrorHiddenArm(candidate);
+    skinner_.SetPose(candidate);
     // The tracked hypothesis against the best so far, on one mask, each charged for its motion.
     num_candidates_ = 0;
     const std::size_t arm =
@@ -890,8 +905,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       predicted.head<6>() += options_.prediction_gain * (previous_ - before_).head<6>();
     // An arm the last frame did not see starts from, and is held towards, the mirror image of
     // the arm it did see.
-    for (int side = 0; side < 2; ++side)
-      if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side]) MirrorArm(1 - side, predicted);
+    MirrorHiddenArm(predicted);
     pose = TrackFrame(depth, depth_scale, camera, features, predicted, /*with_smoothness=*/true,
                       source);
   }
@@ -938,14 +952,16 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
       skinner_.SetPose(pose);
     }
-    AddCandidate(pose, motion_penalty > 0 ? motion_penalty * LandmarkMotion() : 0.0);  // failed
+    AddCandidate(pose, motion_penalty > 0 ? motion_penalty * LandmarkMotion(true) : 0.0);  // failed
     for (std::size_t h = 0; h < starts.size(); ++h) {
       const bool mirrored = features && h + 1 == starts.size();
-      const Eigen::VectorXd candidate =
+      Eigen::VectorXd candidate =
           TrackFrame(depth, depth_scale, camera, mirrored ? &mirrored_features_ : features,
                      starts[h], /*with_smoothness=*/false, source);
       extra_ms += summary_.total_ms;
-      const double motion = motion_penalty > 0 ? motion_penalty * LandmarkMotion() : 0.0;
+      MirrorHiddenArm(candidate);
+      skinner_.SetPose(candidate);
+      const double motion = motion_penalty > 0 ? motion_penalty * LandmarkMotion(true) : 0.0;
       AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h] + motion);
     }
     const Candidate& chosen = candidates_[ScoreOnCommonMask(nullptr)];

@@ -110,13 +110,14 @@ struct TrackerOptions {
   // arms in the scanning turn. An arm that the frame's final pose still does not see is then set
   // to that mirror image (its few matches dropped): the solve only holds it softly, and the
   // recovery hypotheses are tracked without the smoothness term, so nothing at all holds it
-  // there. This assumes the scanning protocol's symmetric arms: an arm held differently from
-  // the other while hidden is wrong until it is seen again. Depth-only frames lost (mean joint
-  // error above 5 cm) on the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11
-  // (scripts/eval_tracking.sh, neutral prior): 20 / 32 / 3 / 2 without, 0 / 8 / 0 / 0 with the
-  // prediction mirrored. Mirroring only from an arm the last frame saw: 1 / 11 / 0 / 0. Setting
-  // the final pose's hidden arm too, over 12 depth-only turns (the default model's seeds 3, 5, 7,
-  // 11, 13, 17, 19, 23, MakeHuman's 3, 5, 7, 11): 42 lost frames become 10.
+  // there; recovery hypotheses are scored with it mirrored too. This assumes the scanning
+  // protocol's symmetric arms: an arm held differently from the other while hidden is wrong until
+  // it is seen again. Depth-only frames lost (mean joint error above 5 cm) on the default turn 7 /
+  // turn 11 / MakeHuman turn 7 / turn 11 (scripts/eval_tracking.sh, neutral prior): 20 / 32 / 3 / 2
+  // without, 0 / 8 / 0 / 0 with the prediction mirrored. Mirroring only from an arm the last frame
+  // saw: 1 / 11 / 0 / 0. Setting the final pose's hidden arm too, over 12 depth-only turns (the
+  // default model's seeds 3, 5, 7, 11, 13, 17, 19, 23, MakeHuman's 3, 5, 7, 11): 42 lost frames
+  // become 10; with the two settings below, 6; with the recovery hypotheses scored mirrored too, 1.
   bool mirror_hidden_arm = true;
   int hidden_arm_max_matches = 10;
   // The smoothness weight on the joint angles of an arm the previous frame did not see (fewer
@@ -152,12 +153,15 @@ struct TrackerOptions {
   // side looks almost the same turned by 180 degrees; continuity decides).
   std::vector<double> recovery_yaw_offsets_rad = {0.0, 0.4363323129985824, -0.4363323129985824};
   double recovery_yaw_penalty_m = 0.01;
-  // ... plus this much per metre of the joints' mean motion from the previous frame (the failed
-  // pose is charged for its own motion too). In a side view both arms raised end-on to the
-  // camera and both arms hanging explain the depth about equally well, so that without it a
-  // rest-pose hypothesis that drops both hands 0.9 m within a frame won by 1-2 mm. Depth-only
-  // frames lost over the 12 turns of mirror_hidden_arm, trained CMU prior: 86 without, 25 at
-  // 0.02; neutral prior: 6 either way.
+  // ... plus this much per metre of the arm joints' motion from the previous frame (summed over
+  // the elbows, hands and shoulders, divided by the number of all joints; the failed pose is
+  // charged for its own motion too). In a side view both arms raised end-on to the camera and
+  // both arms hanging explain the depth about equally well, so that without it a rest-pose
+  // hypothesis that drops both hands 0.9 m within a frame won by 1-2 mm. Depth-only frames lost
+  // over the 12 turns of mirror_hidden_arm, trained CMU prior: 48 without, 13 at 0.02 (neutral
+  // prior: 1 either way). Charged for every joint's motion it was the same on the turns, but a
+  // foot lost in the CMU clip 12_02 (depth only, trained prior) was never found again (mean
+  // joint error 0.80 -> 2.20 cm), and the default turn 7 with landmarks lost 5 frames.
   double recovery_motion_penalty = 0.02;
   // Recovery of a lost arm (one hanging in front of the torso while the person holds it up, or
   // hidden behind the body where nothing pulls it out): from the best hypothesis, each upper arm
@@ -494,8 +498,10 @@ class Tracker {
   std::vector<Eigen::VectorXd> arm_starts_;  // the first num_arm_starts_ are this side's
   std::size_t num_arm_starts_ = 0;
   Eigen::VectorXd previous_landmarks_;
-  // Mean distance (metres) of the skinner's landmarks from previous_landmarks_.
-  double LandmarkMotion();
+  // Mean distance (metres) of the skinner's landmarks from previous_landmarks_; with arms_only
+  // the landmarks off the arm chains count as not moved.
+  double LandmarkMotion(bool arms_only = false);
+  std::vector<bool> landmark_on_arm_;  // per landmark: on a bone of an arm chain
   int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
   // Per side, the bones between the upper arm and the spine (a clavicle), which an arm
   // hypothesis sets to rest: a lost arm's clavicle is often turned far off (default turn 11,
@@ -513,6 +519,8 @@ class Tracker {
   int arm_unseen_frames_[2] = {0, 0};
   // Sets the other arm's joint angles in `pose` to the mirror image of arm `from`'s.
   void MirrorArm(int from, Eigen::VectorXd& pose) const;
+  // MirrorArm from the arm seen more recently, when the other was not seen in the last frame.
+  void MirrorHiddenArm(Eigen::VectorXd& pose) const;
   // Per pose column, the smoothness weight's multiplier (hidden_arm_smoothness_scale).
   Eigen::VectorXd smoothness_scale_;
   // TrackNext's history: the last two poses (history_ of them valid).

@@ -371,7 +371,7 @@ TEST(Tracker, AnArmBehindTheBodyFollowsTheMirrorImageOfTheSeenOne) {
   const double sunk = HiddenHandError(sinking, &lost_sinking);
   std::printf("hand behind the body: %.1f mm mirrored (%d frames over 5 cm), %.1f mm not (%d)\n",
               1000 * mirrored, lost_mirrored, 1000 * sunk, lost_sinking);
-  EXPECT_LT(mirrored, 0.35 * sunk);  // 73 mm against 303 mm
+  EXPECT_LT(mirrored, 0.35 * sunk);  // 76 mm against 303 mm
   EXPECT_LE(lost_mirrored, 2);       // 0 frames against 28
   EXPECT_LT(4 * lost_mirrored, lost_sinking);
 }
