@@ -82,17 +82,15 @@ for model in $MODELS; do
       "$BODIES" eval "$out" "$seq" --json-only --out "$out/eval.json" >/dev/null
       python3 - "$out/eval.json" "$out/result.json" "$seq/gt/gt.json" "$model" "$name" \
         "$landmarks" >>"$ROWS" <<'EOF'
-import json, math, sys
+import json, sys
+sys.path.insert(0, "scripts")
+from frame_errors import LOST_CM, per_frame_errors
 evaluation, result, truth = (json.load(open(p)) for p in sys.argv[1:4])
 joints = evaluation["joints_cm"]
 frames = result["frames"]
 recoveries = sum(1 for f in frames if f.get("recovery"))
-per_frame = []
-for f in frames:
-    true_joints = truth["frames"][f["index"]]["joints_camera"]
-    errors = [math.dist(f["joints_camera"][k], true_joints[k]) for k in true_joints]
-    per_frame.append(100 * sum(errors) / len(errors))
-lost = sum(1 for e in per_frame if e > 5)
+per_frame = [error for _, error in per_frame_errors(result, truth)]
+lost = sum(1 for e in per_frame if e > LOST_CM)
 print(f"{sys.argv[4]:<10} {sys.argv[5]:<8} {sys.argv[6]:<9} {len(frames):>6} "
       f"{joints['mean']:>8.2f} {joints['p95']:>8.2f} {joints['max']:>8.2f} "
       f"{max(per_frame):>8.2f} {lost:>6} {recoveries:>10} {result.get('fps', 0):>6.2f}")

@@ -76,27 +76,8 @@ run_one() {
   rm -rf "$out"
   "$BODIES" fit "$seq" --out "$out" "${fit_flags[@]}" "${prior[@]}" >"$out.log" 2>&1 ||
     { echo "$model turn$seed: fit failed (see $out.log)"; return; }
-  python3 - "$out/result.json" "$seq/gt/gt.json" "$model" "turn$seed" <<'EOF'
-import json, math, sys
-result, truth = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
-errors = []
-for frame in result["frames"]:
-    joints = truth["frames"][frame["index"]]["joints_camera"]
-    errors.append((frame["index"], sum(100 * math.dist(frame["joints_camera"][k], joints[k])
-                                       for k in joints) / len(joints)))
-runs = []
-for index, error in errors:
-    if error <= 5:
-        continue
-    if runs and runs[-1][1] == index - 1:
-        runs[-1][1] = index
-    else:
-        runs.append([index, index])
-lost = sum(b - a + 1 for a, b in runs)
-print("%-9s %-7s %6d %8.2f %5d  %s" % (sys.argv[3], sys.argv[4], len(errors),
-      sum(e for _, e in errors) / len(errors), lost,
-      " ".join("%d-%d" % (a, b) if a != b else str(a) for a, b in runs)))
-EOF
+  read -r frames mean lost runs < <(python3 scripts/frame_errors.py "$out/result.json" "$seq/gt/gt.json")
+  printf '%-9s %-7s %6d %8.2f %5d  %s\n' "$model" "turn$seed" "$frames" "$mean" "$lost" "$runs"
 }
 
 rows="$WORK/rows-$tag.txt"

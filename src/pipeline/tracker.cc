@@ -710,9 +710,24 @@ void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
     add(SwingToward(rest, Eigen::Vector3d::UnitZ(), swing));
 }
 
-void Tracker::MirrorHiddenArm(Eigen::VectorXd& pose) const {
-  for (int side = 0; side < 2; ++side)
-    if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side]) MirrorArm(1 - side, pose);
+int Tracker::MirrorHiddenArm(Eigen::VectorXd& pose) const {
+  for (int side = 0; side < 2; ++side) {
+    if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side]) {
+      MirrorArm(1 - side, pose);
+      return side;
+    }
+  }
+  return -1;
+}
+
+void Tracker::RememberPreviousLandmarks() {
+  skinner_.SetPose(previous_);
+  skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
+}
+
+double Tracker::RecoveryMotionPenalty() {
+  if (history_ == 0 || options_.recovery_motion_penalty == 0) return 0;
+  return options_.recovery_motion_penalty * LandmarkMotion(/*arms_only=*/true);
 }
 
 void Tracker::MirrorArm(int from, Eigen::VectorXd& pose) const {
@@ -747,8 +762,7 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
   // A lost arm: the pose with one upper arm moved, scored by a render alone; per side, the
   // hypothesis that explains the largest part of the person mask gets tracked when that part is
   // large enough more than the pose as it is explains.
-  skinner_.SetPose(previous_);
-  skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
+  RememberPreviousLandmarks();
   const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
   bool found = false;
   for (int side = 0; side < 2; ++side) {
@@ -944,15 +958,11 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     }
     double extra_ms = 0;
     num_candidates_ = 0;
-    // Each candidate is charged for its joints' motion from the previous frame
-    // (recovery_motion_penalty); LandmarkMotion reads the skinner, left at the candidate's pose.
-    const double motion_penalty = history_ > 0 ? options_.recovery_motion_penalty : 0.0;
-    if (history_ > 0) {
-      skinner_.SetPose(previous_);
-      skinner_.LandmarkJacobians(previous_landmarks_, nullptr, nullptr);
-      skinner_.SetPose(pose);
-    }
-    AddCandidate(pose, motion_penalty > 0 ? motion_penalty * LandmarkMotion(true) : 0.0);  // failed
+    // Each candidate is charged for its arms' motion from the previous frame
+    // (RecoveryMotionPenalty reads the skinner, set to the candidate's pose).
+    if (history_ > 0) RememberPreviousLandmarks();
+    skinner_.SetPose(pose);
+    AddCandidate(pose, RecoveryMotionPenalty());  // the failed pose
     for (std::size_t h = 0; h < starts.size(); ++h) {
       const bool mirrored = features && h + 1 == starts.size();
       Eigen::VectorXd candidate =
@@ -961,8 +971,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       extra_ms += summary_.total_ms;
       MirrorHiddenArm(candidate);
       skinner_.SetPose(candidate);
-      const double motion = motion_penalty > 0 ? motion_penalty * LandmarkMotion(true) : 0.0;
-      AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h] + motion);
+      AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h] + RecoveryMotionPenalty());
     }
     const Candidate& chosen = candidates_[ScoreOnCommonMask(nullptr)];
     TrackerSummary best_summary = chosen.summary;
@@ -1001,18 +1010,14 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
   }
   // An arm the final pose does not see either takes the mirror image of the other
   // (mirror_hidden_arm); its few matches belonged to the arm as it was.
-  bool mirrored = false;
-  for (int side = 0; side < 2; ++side) {
-    if (arm_unseen_frames_[side] <= arm_unseen_frames_[1 - side]) continue;
-    MirrorArm(1 - side, pose);
+  if (const int side = MirrorHiddenArm(pose); side >= 0) {
     const auto on_arm = [&](const auto& match) {
       return vertex_arm_side_[static_cast<std::size_t>(match.vertex)] == side;
     };
     std::erase_if(surface_matches_, on_arm);
     std::erase_if(contour_matches_, on_arm);
-    mirrored = true;
+    RenderPose(pose);
   }
-  if (mirrored) RenderPose(pose);
   before_ = previous_;
   previous_ = pose;
   history_ = std::min(history_ + 1, 2);

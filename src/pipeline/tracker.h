@@ -501,6 +501,10 @@ class Tracker {
   // Mean distance (metres) of the skinner's landmarks from previous_landmarks_; with arms_only
   // the landmarks off the arm chains count as not moved.
   double LandmarkMotion(bool arms_only = false);
+  // previous_landmarks_ from previous_ (moves the skinner there).
+  void RememberPreviousLandmarks();
+  // recovery_motion_penalty times the skinner's arm motion; 0 on the first frame.
+  double RecoveryMotionPenalty();
   std::vector<bool> landmark_on_arm_;  // per landmark: on a bone of an arm chain
   int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
   // Per side, the bones between the upper arm and the spine (a clavicle), which an arm
@@ -519,8 +523,9 @@ class Tracker {
   int arm_unseen_frames_[2] = {0, 0};
   // Sets the other arm's joint angles in `pose` to the mirror image of arm `from`'s.
   void MirrorArm(int from, Eigen::VectorXd& pose) const;
-  // MirrorArm from the arm seen more recently, when the other was not seen in the last frame.
-  void MirrorHiddenArm(Eigen::VectorXd& pose) const;
+  // MirrorArm from the arm seen more recently, when the other was not seen in the last frame;
+  // returns the side set to the mirror image, or -1.
+  int MirrorHiddenArm(Eigen::VectorXd& pose) const;
   // Per pose column, the smoothness weight's multiplier (hidden_arm_smoothness_scale).
   Eigen::VectorXd smoothness_scale_;
   // TrackNext's history: the last two poses (history_ of them valid).
