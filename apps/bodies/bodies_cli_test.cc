@@ -114,6 +114,22 @@ TEST(BodiesCli, MeasurePrintsMeasurementsOfDefault) {
   }
 }
 
+// Each --shape sets one weight; repeated, they all apply (a measured subject has many).
+TEST(BodiesCli, MeasureTakesSeveralShapeWeights) {
+  auto measure = [](const std::string& shapes) {
+    const CliRun run = RunBodies("measure --model default" + shapes);
+    EXPECT_EQ(run.status, 0) << shapes << ": " << run.err;
+    return run.status == 0 ? nlohmann::json::parse(run.out)["measurements_cm"] : nlohmann::json();
+  };
+  const auto mean = measure("");
+  const auto tall = measure(" --shape height-max=1");
+  const auto both = measure(" --shape height-max=1 --shape measure-waist-circ-incr=1");
+  ASSERT_FALSE(mean.is_null() || tall.is_null() || both.is_null());
+  EXPECT_GT(tall["height"].get<double>(), mean["height"].get<double>() + 5);
+  EXPECT_NEAR(both["height"].get<double>(), tall["height"].get<double>(), 1.0);
+  EXPECT_GT(both["waist"].get<double>(), tall["waist"].get<double>() + 2);
+}
+
 TEST(BodiesCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
   const auto dir = TempDir("bad");
   struct Case {

@@ -8,8 +8,10 @@ void AddModelOptions(CLI::App& command, ModelOptions& options, bool with_shape) 
   command.add_option("--basis", options.basis,
                      "Blendshape basis (MakeHuman: 'macro' or 'macro+measure')");
   if (with_shape) {
-    command.add_option("--shape", options.shape, "Blendshape weight NAME=VALUE, VALUE in [0, 1]")
-        ->expected(1)
+    // One NAME=VALUE per --shape, repeated for several weights.
+    command
+        .add_option("--shape", options.shape,
+                    "Blendshape weight NAME=VALUE, VALUE in [0, 1]; repeat for several")
         ->allow_extra_args(false);
   }
 }
