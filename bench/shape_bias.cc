@@ -7,6 +7,7 @@
 // Usage: shape_bias SEQ --model SPEC [--basis NAME] [--reg W] [--contour-weight W] [--frames N]
 //                   [--config FILE]   (a `bodies fit --config` file, applied before the flags)
 //                   [--track-with RESULT]  (track with that fit's shape instead of the truth)
+//                   [--no-landmarks]  (track from depth alone, as `fit --no-landmarks`)
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   std::string sequence, spec = "default", basis, config, track_with;
   double reg = -1, contour_weight = -1;
   int frames = 0;
+  bool no_landmarks = false;
   app.add_option("sequence", sequence)->required();
   app.add_option("--model", spec);
   app.add_option("--basis", basis);
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames);
   app.add_option("--config", config);
   app.add_option("--track-with", track_with);
+  app.add_flag("--no-landmarks", no_landmarks);
   CLI11_PARSE(app, argc, argv);
   try {
     using namespace bodies;
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
         (*options.fixed_shape)[k] = result["shape"][model.blendshape_names[k]].get<double>();
     }
     options.max_frames = frames;
+    options.use_landmarks = !no_landmarks;
     if (!config.empty()) LoadFitConfig(config, &options.settings);
     ModelerOptions modeler_options = options.settings.modeler;
     modeler_options.accumulation.temporal_decay = 1.0;
