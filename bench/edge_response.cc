@@ -6,7 +6,8 @@
 // offset (pixels, + = outwards) binned by the grazing band: the number of pixels inwards from the
 // render's boundary whose incidence angle (face normal against the viewing ray) exceeds
 // --max-incidence-deg, the angle above which a Kinect v1 returns nothing. The calibration of
-// TrackerOptions::outline_edge_bleed_px.
+// TrackerOptions::outline_edge_bleed_px. One table per group of body parts (trunk, arms, legs:
+// BodyPartOfVertices of the boundary pixel's triangle), since a thin limb's rim differs.
 //
 // Usage: edge_response SEQ --model SPEC [--basis NAME] [--every N] [--max-incidence-deg A]
 #include <cmath>
@@ -63,8 +64,17 @@ int main(int argc, char** argv) {
     constexpr int kBands = 6;  // 0..4 grazing pixels, 5 = 5 or more
     constexpr int kInside = 6, kOutside = 5;
     constexpr int kBins = kInside + kOutside + 1;
-    long count[kBands] = {};
-    long at[kBands][kBins] = {};  // histogram of the edge offset, -kInside..kOutside
+    constexpr int kGroups = 3;  // trunk, arms, legs
+    const char* const group_names[kGroups] = {"trunk", "arms", "legs"};
+    const std::vector<BodyPart> vertex_part = BodyPartOfVertices(model);
+    auto group_of = [&](const Eigen::Vector2i& p) {
+      const BodyPart part = vertex_part[model.triangles[render.triangle_id(p.x(), p.y())][0]];
+      return part == BodyPart::kTrunk                                    ? 0
+             : part == BodyPart::kLeftArm || part == BodyPart::kRightArm ? 1
+                                                                         : 2;
+    };
+    long count[kGroups][kBands] = {};
+    long at[kGroups][kBands][kBins] = {};  // histogram of the edge offset, -kInside..kOutside
     auto grazing = [&](const Eigen::Vector2i& p) {
       if (!render.triangle_id.InBounds(p.x(), p.y()) || render.triangle_id(p.x(), p.y()) < 0)
         return false;
@@ -112,27 +122,33 @@ int main(int argc, char** argv) {
           if (z > 0 && std::abs(z - z0) < 0.2) edge = k;
         }
         if (edge < -kInside) continue;  // no person data on the line (an occluded outline)
-        ++count[band];
-        ++at[band][edge + kInside];
+        const int group = group_of(b);
+        ++count[group][band];
+        ++at[group][band][edge + kInside];
       }
     }
     // The last bin also holds other parts of the person within reach (an arm beside the torso,
     // the other leg): the mean leaves it out.
-    std::printf(
-        "grazing px   pixels  mean edge (px, without the last bin)   histogram %% of %d..%+d\n",
-        -kInside, kOutside);
-    for (int band = 0; band < kBands; ++band) {
-      if (count[band] == 0) continue;
-      double sum = 0, n = 0;
-      for (int k = 0; k < kBins - 1; ++k) {
-        sum += static_cast<double>(at[band][k]) * (k - kInside);
-        n += static_cast<double>(at[band][k]);
+    for (int group = 0; group < kGroups; ++group) {
+      std::printf(
+          "%s\ngrazing px   pixels  mean edge (px, without the last bin)   histogram %% of "
+          "%d..%+d\n",
+          group_names[group], -kInside, kOutside);
+      for (int band = 0; band < kBands; ++band) {
+        if (count[group][band] == 0) continue;
+        double sum = 0, n = 0;
+        for (int k = 0; k < kBins - 1; ++k) {
+          sum += static_cast<double>(at[group][band][k]) * (k - kInside);
+          n += static_cast<double>(at[group][band][k]);
+        }
+        std::printf("%s%-9d %8ld %+10.2f                         ",
+                    band == kBands - 1 ? ">=" : "  ", band, count[group][band],
+                    n > 0 ? sum / n : 0.0);
+        for (int k = 0; k < kBins; ++k)
+          std::printf(" %4.1f",
+                      100.0 * static_cast<double>(at[group][band][k]) / count[group][band]);
+        std::printf("\n");
       }
-      std::printf("%s%-9d %8ld %+10.2f                         ", band == kBands - 1 ? ">=" : "  ",
-                  band, count[band], n > 0 ? sum / n : 0.0);
-      for (int k = 0; k < kBins; ++k)
-        std::printf(" %4.1f", 100.0 * static_cast<double>(at[band][k]) / count[band]);
-      std::printf("\n");
     }
   } catch (const bodies::InputError& e) {
     std::fprintf(stderr, "edge_response: %s\n", e.what());

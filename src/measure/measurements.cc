@@ -79,26 +79,12 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, const MeasureOptions& options
     landmark_index_.push_back(index);
   }
 
-  // The upper-arm bone of each side: the ancestor-or-self of the elbow's bone whose rest head is
-  // nearest to the shoulder landmark.
+  // Arm bones: each upper-arm bone and its descendants (BodyPartOfBones).
+  const std::vector<BodyPart> bone_part = BodyPartOfBones(model);
   std::vector<std::uint8_t> is_arm_bone(model.num_bones(), 0);
-  for (const auto& [shoulder, elbow] :
-       {std::pair{kLeftShoulder, kLeftElbow}, std::pair{kRightShoulder, kRightElbow}}) {
-    const Eigen::Vector3d& shoulder_at = model.landmarks[landmark_index_[shoulder]].mean;
-    int best = -1;
-    double best_distance = std::numeric_limits<double>::infinity();
-    for (int bone = model.landmarks[landmark_index_[elbow]].bone; bone >= 0;
-         bone = model.skeleton.parent[bone]) {
-      const double distance = (model.joint_mean.segment<3>(3 * bone) - shoulder_at).norm();
-      if (distance < best_distance) {
-        best = bone;
-        best_distance = distance;
-      }
-    }
-    is_arm_bone[best] = 1;
-  }
-  for (int bone = 1; bone < model.num_bones(); ++bone) {
-    if (is_arm_bone[model.skeleton.parent[bone]]) is_arm_bone[bone] = 1;
+  for (int bone = 0; bone < model.num_bones(); ++bone) {
+    is_arm_bone[bone] =
+        bone_part[bone] == BodyPart::kLeftArm || bone_part[bone] == BodyPart::kRightArm;
   }
 
   // Dominant bone of each triangle: the largest weight summed over its three corners.

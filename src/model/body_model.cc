@@ -1,6 +1,7 @@
 #include "model/body_model.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/error.h"
@@ -150,6 +151,69 @@ Eigen::Matrix3d BoneFrameFromHeadTailRoll(const Eigen::Vector3d& head, const Eig
     align = Eigen::Matrix3d::Identity() + s * k + (1 - c) * k * k;
   }
   return align * ElementaryRotation(1, roll);
+}
+
+int LimbRootBone(const BodyModel& model, int distal, int proximal) {
+  const int num_landmarks = static_cast<int>(model.landmarks.size());
+  if (distal < 0 || distal >= num_landmarks || proximal < 0 || proximal >= num_landmarks) return -1;
+  const Eigen::Vector3d& proximal_at = model.landmarks[proximal].mean;
+  int best = -1;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int bone = model.landmarks[distal].bone; bone >= 0; bone = model.skeleton.parent[bone]) {
+    const double distance = (model.joint_mean.segment<3>(3 * bone) - proximal_at).norm();
+    if (distance < best_distance) {
+      best = bone;
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
+std::vector<BodyPart> BodyPartOfBones(const BodyModel& model) {
+  std::vector<BodyPart> part(model.num_bones(), BodyPart::kTrunk);
+  const struct {
+    const char* distal;
+    const char* proximal;
+    BodyPart part;
+  } kLimbs[] = {{"left_elbow", "left_shoulder", BodyPart::kLeftArm},
+                {"right_elbow", "right_shoulder", BodyPart::kRightArm},
+                {"left_knee", "left_hip", BodyPart::kLeftLeg},
+                {"right_knee", "right_hip", BodyPart::kRightLeg}};
+  for (const auto& limb : kLimbs) {
+    const int root =
+        LimbRootBone(model, model.FindLandmark(limb.distal), model.FindLandmark(limb.proximal));
+    if (root > 0) part[root] = limb.part;  // never the root bone: that would make all one limb
+  }
+  // parent[j] < j: one pass in bone order hands each limb down to its descendants.
+  for (int bone = 1; bone < model.num_bones(); ++bone) {
+    const BodyPart parent = part[model.skeleton.parent[bone]];
+    if (parent != BodyPart::kTrunk) part[bone] = parent;
+  }
+  return part;
+}
+
+std::vector<int> DominantBoneOfVertices(const BodyModel& model) {
+  std::vector<int> dominant(model.num_vertices(), -1);
+  for (int v = 0; v < model.num_vertices(); ++v) {
+    double most = 0;
+    for (int w = model.weight_offset[v]; w < model.weight_offset[v + 1]; ++w) {
+      if (model.weight_value[w] > most) {
+        most = model.weight_value[w];
+        dominant[v] = model.weight_bone[w];
+      }
+    }
+  }
+  return dominant;
+}
+
+std::vector<BodyPart> BodyPartOfVertices(const BodyModel& model) {
+  const std::vector<BodyPart> bone_part = BodyPartOfBones(model);
+  const std::vector<int> dominant = DominantBoneOfVertices(model);
+  std::vector<BodyPart> part(model.num_vertices(), BodyPart::kTrunk);
+  for (int v = 0; v < model.num_vertices(); ++v) {
+    if (dominant[v] >= 0) part[v] = bone_part[dominant[v]];
+  }
+  return part;
 }
 
 }  // namespace bodies

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,26 @@ struct BodyModel {
 // InputError for an unknown name or a value outside [0, 1].
 Eigen::VectorXd ShapeFromAssignments(const BodyModel& model,
                                      const std::vector<std::string>& assignments);
+
+// The body parts a person's data split into (BodyPartOfVertices).
+enum class BodyPart : std::uint8_t { kTrunk, kLeftArm, kRightArm, kLeftLeg, kRightLeg };
+inline constexpr int kNumBodyParts = 5;
+
+// The first bone of the limb whose joint landmark is `distal` (an elbow or a knee): the
+// ancestor-or-self of its bone whose rest head lies nearest the landmark `proximal` (the shoulder
+// or the hip). -1 when either landmark index is out of range.
+int LimbRootBone(const BodyModel& model, int distal, int proximal);
+
+// Each bone's part: a limb root (LimbRootBone of elbow / shoulder, knee / hip) and its descendants
+// are that limb, the rest (torso, clavicles, neck, head) the trunk. All trunk for a model without
+// those landmarks.
+std::vector<BodyPart> BodyPartOfBones(const BodyModel& model);
+
+// Each vertex's dominant bone: the one with its largest skinning weight (the first of equals).
+std::vector<int> DominantBoneOfVertices(const BodyModel& model);
+
+// Each vertex's part: that of its dominant bone.
+std::vector<BodyPart> BodyPartOfVertices(const BodyModel& model);
 
 // Bone frame with +Y from head to tail and `roll` radians about it (Blender's/MakeHuman's bone
 // convention, so exported rigs look right in Blender). Returns model_from_bone.

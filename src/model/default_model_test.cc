@@ -316,6 +316,50 @@ TEST(DefaultModel, RestPoseHasNoSelfIntersections) {
   EXPECT_EQ(hits, 0);
 }
 
+// Arms are the upper-arm bones down (not the clavicles), legs the thighs down, all else trunk;
+// the model frame has +X on the person's left.
+TEST(DefaultModel, BodyPartsAreTheTrunkAndFourLimbsOnTheirSides) {
+  const BodyModel& m = DefaultBodyModel();
+  const std::vector<BodyPart> part = BodyPartOfVertices(m);
+  ASSERT_EQ(part.size(), static_cast<std::size_t>(m.num_vertices()));
+  const auto at = [&m](const char* landmark) { return m.landmarks[m.FindLandmark(landmark)].mean; };
+  int count[kNumBodyParts] = {};
+  Eigen::Vector3d centre[kNumBodyParts];
+  for (Eigen::Vector3d& c : centre) c.setZero();
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Eigen::Vector3d p = m.vertex_mean.segment<3>(3 * v);
+    ++count[static_cast<int>(part[v])];
+    centre[static_cast<int>(part[v])] += p;
+    switch (part[v]) {
+      case BodyPart::kLeftArm:
+        EXPECT_GT(p.x(), at("left_shoulder").x() - 0.08) << v;
+        break;
+      case BodyPart::kRightArm:
+        EXPECT_LT(p.x(), at("right_shoulder").x() + 0.08) << v;
+        break;
+      case BodyPart::kLeftLeg:
+      case BodyPart::kRightLeg:
+        EXPECT_LT(p.y(), at("left_hip").y() + 0.12) << v;
+        EXPECT_EQ(part[v] == BodyPart::kLeftLeg, p.x() > 0) << v;
+        break;
+      case BodyPart::kTrunk:
+        EXPECT_GT(p.y(), at("left_knee").y()) << v;
+        break;
+    }
+  }
+  for (int k = 0; k < kNumBodyParts; ++k) {
+    ASSERT_GT(count[k], m.num_vertices() / 40) << k;
+    centre[k] /= count[k];
+  }
+  // A mirror-symmetric body (its mesh is not vertex for vertex): the limbs' centres mirror.
+  for (const int left : {1, 3}) {
+    EXPECT_NEAR(centre[left].x(), -centre[left + 1].x(), 0.02) << left;
+    EXPECT_NEAR(centre[left].y(), centre[left + 1].y(), 0.02) << left;
+  }
+  // The trunk has the most vertices: part_balance (pipeline/modeler.h) weighs parts up to it.
+  EXPECT_GT(count[0], std::max(count[1], count[3]));
+}
+
 TEST(DefaultModel, TwoGenerationsAreBitIdentical) {
   const auto start = std::chrono::steady_clock::now();
   const BodyModel a = MakeDefaultBodyModel();
