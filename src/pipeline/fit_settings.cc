@@ -90,6 +90,8 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"modeler", "contour_offset_px", &m.contour_offset_px},
       {"modeler", "temporal_decay", &m.accumulation.temporal_decay},
       {"modeler", "pose_damping", &m.pose_damping},
+      {"modeler", "part_balance", &m.part_balance},
+      {"modeler", "max_part_boost", &m.max_part_boost},
       {"modeler", "regularization_weight", &m.solver.regularization_weight},
       {"modeler", "relaxation", &m.solver.relaxation},
       {"modeler", "tolerance", &m.solver.tolerance},

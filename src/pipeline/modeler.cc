@@ -31,6 +31,10 @@ void ModelerOptions::Check() const {
   }
   if (!(std::isfinite(contour_offset_px) && std::abs(contour_offset_px) <= 5))
     ThrowInputError("ModelerOptions", "contour_offset_px must be in [-5, 5]");
+  if (!(std::isfinite(part_balance) && part_balance >= 0 && part_balance <= 1))
+    ThrowInputError("ModelerOptions", "part_balance must be in [0, 1]");
+  if (!(std::isfinite(max_part_boost) && max_part_boost >= 1))
+    ThrowInputError("ModelerOptions", "max_part_boost must be finite and >= 1");
   if (!std::isfinite(pose_damping))
     ThrowInputError("ModelerOptions", "pose_damping must be finite");
   if (!(std::isfinite(min_depth_m) && min_depth_m > 0)) {
@@ -48,7 +52,8 @@ Modeler::Modeler(const BodyModel& model, const ModelerOptions& options)
       solver_(options.solver),
       shape_(Eigen::VectorXd::Zero(model.num_shapes())),
       frame_(model.num_shapes()),
-      scratch_(model.num_shapes()) {}
+      scratch_(model.num_shapes()),
+      vertex_part_(BodyPartOfVertices(model)) {}
 
 void Modeler::SetShape(const Eigen::VectorXd& shape) {
   BODIES_CHECK(shape.size() == model_.num_shapes(), "shape vector size");
@@ -75,21 +80,29 @@ bool Modeler::GatherRows(std::span<const SurfaceCorrespondence> surface,
         !FiniteNonNegative(c.weight)) {
       return false;
     }
-    if (c.weight == 0) continue;
-    vertices_.push_back(c.vertex);
-    surface_points_.push_back(c.point_in_camera);
-    surface_normals_.push_back(std::sqrt(options_.surface_weight * c.weight) * c.normal_in_camera);
   }
   for (const ContourCorrespondence& c : contour) {
     BODIES_CHECK(c.vertex >= 0 && c.vertex < nv, "vertex index out of range");
     if (!c.pixel.allFinite() || !c.normal.allFinite() || !FiniteNonNegative(c.weight)) {
       return false;
     }
+  }
+  const PartWeights surface_boost = PartBoosts(surface);
+  const PartWeights contour_boost = PartBoosts(contour);
+  for (const SurfaceCorrespondence& c : surface) {
     if (c.weight == 0) continue;
+    const double w = options_.surface_weight * c.weight * surface_boost[PartIndex(c.vertex)];
+    vertices_.push_back(c.vertex);
+    surface_points_.push_back(c.point_in_camera);
+    surface_normals_.push_back(std::sqrt(w) * c.normal_in_camera);
+  }
+  for (const ContourCorrespondence& c : contour) {
+    if (c.weight == 0) continue;
+    const double w = options_.contour_weight * c.weight * contour_boost[PartIndex(c.vertex)];
     vertices_.push_back(c.vertex);
     // The target moved contour_offset_px against the outward normal (ModelerOptions).
     contour_pixels_.push_back(c.pixel - options_.contour_offset_px * c.normal);
-    contour_normals_.push_back(std::sqrt(options_.contour_weight * c.weight) * c.normal);
+    contour_normals_.push_back(std::sqrt(w) * c.normal);
   }
   num_surface_rows_ = static_cast<int>(surface_points_.size());
   num_contour_rows_ = static_cast<int>(contour_pixels_.size());
@@ -98,6 +111,22 @@ bool Modeler::GatherRows(std::span<const SurfaceCorrespondence> surface,
   const std::size_t padded = (vertices_.size() + kChunkRows - 1) / kChunkRows * kChunkRows;
   vertices_.resize(padded, 0);
   return true;
+}
+
+template <typename Correspondence>
+Modeler::PartWeights Modeler::PartBoosts(std::span<const Correspondence> matches) const {
+  PartWeights boost;
+  boost.fill(1.0);
+  if (options_.part_balance <= 0) return boost;
+  PartWeights total{};
+  for (const Correspondence& c : matches) total[PartIndex(c.vertex)] += c.weight;
+  const double largest = *std::max_element(total.begin(), total.end());
+  for (int p = 0; p < kNumBodyParts; ++p) {
+    if (total[p] > 0)
+      boost[p] =
+          std::min(options_.max_part_boost, std::pow(largest / total[p], options_.part_balance));
+  }
+  return boost;
 }
 
 void Modeler::LinearizeChunk(const Skinner& skinner, std::size_t c) {

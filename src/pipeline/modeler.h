@@ -27,6 +27,7 @@
 // Cost: no allocation per AddFrame once the largest frame has been seen; the residual rows are
 // built in fixed-size chunks in parallel and summed in a fixed order (deterministic).
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -65,9 +66,31 @@ struct ModelerOptions {
   // the pose may adjust too. Holding the pose the tracker found with the current shape (the
   // paper's alternation; pose_damping <= 0) keeps a body too thin or too short where it started:
   // the tracker moves a thin body forward until its front meets the data, and at that pose
-  // the thin shape fits. 1.0 makes a metre of root motion cost what one correspondence a metre
+  // the thin shape fits. 0.01 makes a metre of root motion cost what one correspondence 10 cm
   // off costs: the data decide every pose parameter they see, the damping only those they miss.
-  double pose_damping = 1.0;
+  // 1.0 still left poses tracked with a wrong shape holding it: bench/shape_bias tracking
+  // MakeHuman subject 12 (seq 1, depth only) with its own fitted shape gave hips / thigh
+  // -1.21 / -1.06 cm with 1.0, -0.87 / -0.78 with 0.1, -0.52 / -0.59 with 0.01 (-0.46 / -0.54
+  // with 0.001); at the true shape's poses 0.01 is also the better (-0.24 / -0.40 -> +0.14 /
+  // -0.07). On the 16 turns of scripts/eval_shape.sh (landmarks) 1.0 -> 0.01 moved the mean
+  // |error| chest / waist / hips / thigh / upper arm from 0.65 / 0.62 / 0.36 / 0.46 / 0.32 to
+  // 0.37 / 0.37 / 0.49 / 0.19 / 0.46 cm, the repeatability from 0.44 to 0.25 cm; on 4 held-out
+  // sequences (FIRST_SUBJECT=21) chest 0.57 -> 0.26, upper arm 0.43 -> 0.61, repeatability 0.36
+  // -> 0.18 cm. The girths come out larger: hips and upper arm lose what chest gains.
+  double pose_damping = 0.01;
+  // Per-part balance of each frame's data (not in the paper). The trunk has several times the
+  // correspondences of an arm, so a blendshape that moves the whole body (weight, gender) is
+  // decided by the trunk's data and the arm follows wherever the trunk's fit puts it. With
+  // part_balance = b > 0 the rows of each BodyPart are weighted (n_max / n_part)^b, n_part the
+  // part's summed correspondence weight in the frame (surface and contour rows apart) and n_max
+  // that of the part with the most, at most max_part_boost: b = 1 gives every part seen the say
+  // of the largest, 0 weighs every correspondence alike (the paper).
+  // On the 16 MakeHuman turns of scripts/eval_shape.sh, 0 -> 0.5 moved the mean |error| of
+  // hips / thigh from 0.46 / 0.17 to 0.37 / 0.13 cm (the others within 0.03, the repeatability
+  // 0.267 -> 0.250); on 4 held-out sequences (FIRST_SUBJECT=21) waist / hips / upper arm from
+  // 0.45 / 0.34 / 0.61 to 0.39 / 0.28 / 0.56 cm. 1 was no better than 0.5 (hips 0.37, thigh 0.16).
+  double part_balance = 0.5;
+  double max_part_boost = 4.0;
   // Vertices nearer the camera than this (metres) are not projected: zero contour residual and
   // row, as in ContourTerm.
   double min_depth_m = 0.05;
@@ -139,6 +162,11 @@ class Modeler {
     RowMajorMatrixXd jacobian;
     NormalEquations equations;
   };
+  using PartWeights = std::array<double, kNumBodyParts>;
+  int PartIndex(int vertex) const { return static_cast<int>(vertex_part_[vertex]); }
+  // The part_balance multiplier of each BodyPart's rows, from the matches' summed weights.
+  template <typename Correspondence>
+  PartWeights PartBoosts(std::span<const Correspondence> matches) const;
   // Copies the usable correspondences into the row arrays below; false for a frame to reject.
   bool GatherRows(std::span<const SurfaceCorrespondence> surface,
                   std::span<const ContourCorrespondence> contour);
@@ -172,6 +200,8 @@ class Modeler {
   std::vector<Eigen::Vector3d> surface_normals_;
   std::vector<Eigen::Vector2d> contour_pixels_;
   std::vector<Eigen::Vector2d> contour_normals_;
+  // BodyPartOfVertices, for part_balance.
+  std::vector<BodyPart> vertex_part_;
   PinholeCamera camera_;
   std::vector<Chunk> chunks_;
 };

@@ -257,6 +257,9 @@ void ExpectLinearizationMatchesFiniteDifferences(
   ModelerOptions options = L2Options(1.0, 0.0);
   options.contour_weight = 1e-3;  // contour rows weigh about as much as surface rows here
   options.pose_damping = pose_damping;
+  // Every row weighs what Residuals gives it (PartBalanceWeighsTheLimbsUpToTheTrunk tests the
+  // per-part weights).
+  options.part_balance = 0;
   Modeler modeler(model, options);
   Skinner skinner(model);
   skinner.SetShape(shape0);
@@ -357,6 +360,48 @@ TEST(Modeler, FrameLinearizationMatchesFiniteDifferencesOfTheResiduals) {
 
 // The same on the embedded default model (20 blendshapes, a human skeleton), upright in the
 // camera frame and bent at every tracked joint.
+// part_balance weighs each body part's rows up towards the part with the most (at most
+// max_part_boost): every correspondence here is 1 mm off, so a frame's cost counts the rows with
+// their weights.
+TEST(Modeler, PartBalanceWeighsTheLimbsUpToTheTrunk) {
+  const BodyModel& model = DefaultBodyModel();
+  const std::vector<BodyPart> part = BodyPartOfVertices(model);
+  Skinner skinner(model);
+  skinner.SetPose(Eigen::VectorXd::Zero(model.pose_size()));
+  const std::vector<SurfaceCorrespondence> perfect =
+      PerfectSurface(model, skinner.pose(), skinner.shape());
+  // 300 trunk rows, and 100 (a third) or 30 (a tenth) of the left arm's.
+  auto frame = [&](int arm_rows) {
+    std::vector<SurfaceCorrespondence> rows;
+    int trunk = 0, arm = 0;
+    for (SurfaceCorrespondence c : perfect) {
+      int& taken = part[c.vertex] == BodyPart::kTrunk ? trunk : arm;
+      const int limit = part[c.vertex] == BodyPart::kTrunk ? 300 : arm_rows;
+      if (part[c.vertex] != BodyPart::kTrunk && part[c.vertex] != BodyPart::kLeftArm) continue;
+      if (taken >= limit) continue;
+      ++taken;
+      c.point_in_camera -= 0.001 * c.normal_in_camera;
+      rows.push_back(c);
+    }
+    EXPECT_EQ(trunk, 300);
+    EXPECT_EQ(arm, arm_rows);
+    return rows;
+  };
+  auto cost = [&](double balance, int arm_rows) {
+    ModelerOptions options = L2Options(1.0, 0.0);
+    options.pose_damping = 0;  // the cost of the rows themselves
+    options.part_balance = balance;
+    options.max_part_boost = 4;
+    Modeler modeler(model, options);
+    EXPECT_TRUE(modeler.AddFrame(skinner, frame(arm_rows), {}, PinholeCamera()));
+    return modeler.last_frame().cost / 1e-6;  // in rows of 1 mm
+  };
+  EXPECT_NEAR(cost(0.0, 100), 400, 1e-6);
+  EXPECT_NEAR(cost(1.0, 100), 300 + 3 * 100, 1e-6);  // the arm weighs as the trunk
+  EXPECT_NEAR(cost(0.5, 100), 300 + std::sqrt(3.0) * 100, 1e-6);
+  EXPECT_NEAR(cost(1.0, 30), 300 + 4 * 30, 1e-6);  // boosted at most 4 times
+}
+
 TEST(Modeler, DefaultModelLinearizationMatchesFiniteDifferences) {
   const BodyModel& model = DefaultBodyModel();
   std::mt19937 rng(11);
@@ -410,6 +455,9 @@ TEST(Modeler, L1IsSparserThanL2AndKeepsWeightsInTheBox) {
        {ShapeRegularization::kL2, ShapeRegularization::kL1}) {
     ModelerOptions options = L2Options(1.0, gamma3);
     options.solver.regularization = regularization;
+    // The pose is the true one: held, so that only the regularisation tells the solutions apart
+    // (eliminating it lets the bent cylinder's pose absorb part of the bumps).
+    options.pose_damping = 0;
     Modeler modeler(model, options);
     Skinner skinner(model);
     skinner.SetPose(pose);
