@@ -23,13 +23,17 @@ struct FeatureTermOptions {
   void Check() const;
 };
 
-// The paper (§4.1) uses the features mainly for the initial alignment "after which its weight can
-// be decreased to zero during the optimization". Weight at outer iteration k (k = 0 is the IK on
-// the features alone): initial_weight * decay^k, and 0 from zero_from on.
+// The paper (§4.1) relies on the features for the initial alignment and then lets their weight
+// fall towards zero. Weight at outer iteration k (k = 0 is the IK on the features alone):
+// initial_weight * decay^k, and 0 from zero_from on.
 struct FeatureWeightSchedule {
   double initial_weight = 100.0;  // strong: the features alone place the body at iteration 0
-  double decay = 0.25;            // per outer iteration: 100, 25, 6.25, ...
-  int zero_from = 4;              // the paper's tracking ran ~3.5 outer iterations (Table 2)
+  // Per outer iteration: 100, 10, 1, 0.1. The simulated tracker's joints carry a bias of 2-5 cm
+  // each, which 0.25 (100, 25, 6.25, 1.6) left in the final poses: on the 16 MakeHuman turns of
+  // scripts/eval_shape.sh the joint error fell from 1.29 to 1.15 cm mean with 0.1, and the
+  // upper-arm girth error from +0.45 to +0.37 cm.
+  double decay = 0.1;
+  int zero_from = 4;  // the paper's tracking ran ~3.5 outer iterations (Table 2)
   double WeightAt(int outer_iteration) const;
   void Check() const;
 };

@@ -104,8 +104,8 @@ TEST(FeatureTerm, NonFiniteObservationsCountAsMissing) {
 TEST(FeatureWeightSchedule, StartsStrongAndDecaysToZero) {
   const FeatureWeightSchedule schedule;
   EXPECT_DOUBLE_EQ(schedule.WeightAt(0), 100.0);
-  EXPECT_DOUBLE_EQ(schedule.WeightAt(1), 25.0);
-  EXPECT_DOUBLE_EQ(schedule.WeightAt(3), 100.0 / 64);
+  EXPECT_DOUBLE_EQ(schedule.WeightAt(1), 10.0);
+  EXPECT_NEAR(schedule.WeightAt(3), 0.1, 1e-12);
   EXPECT_EQ(schedule.WeightAt(4), 0.0);
   EXPECT_EQ(schedule.WeightAt(40), 0.0);
   FeatureWeightSchedule bad;

@@ -44,6 +44,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "mirror_hidden_arm", &t.mirror_hidden_arm},
       {"tracker", "hidden_arm_max_matches", &t.hidden_arm_max_matches},
       {"tracker", "hidden_arm_smoothness_scale", &t.hidden_arm_smoothness_scale},
+      {"tracker", "hidden_arm_feature_weight", &t.hidden_arm_feature_weight},
       {"tracker", "max_discrepancy_m", &t.max_discrepancy_m},
       {"tracker", "discrepancy_truncation_m", &t.discrepancy_truncation_m},
       {"tracker", "failure_discrepancy_ratio", &t.failure_discrepancy_ratio},

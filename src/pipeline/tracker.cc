@@ -72,6 +72,8 @@ void TrackerOptions::Check() const {
   require(hidden_arm_max_matches >= 0, "hidden_arm_max_matches must be >= 0");
   require(std::isfinite(hidden_arm_smoothness_scale) && hidden_arm_smoothness_scale >= 1,
           "hidden_arm_smoothness_scale must be >= 1");
+  require(std::isfinite(hidden_arm_feature_weight) && hidden_arm_feature_weight >= 0,
+          "hidden_arm_feature_weight must be finite and >= 0");
   require(max_discrepancy_m > 0, "max_discrepancy_m must be > 0");
   require(failure_discrepancy_ratio >= 1, "failure_discrepancy_ratio must be >= 1");
   require(discrepancy_window >= 1, "discrepancy_window must be >= 1");
@@ -195,22 +197,15 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     if (!complete) arm_mirror_[side].clear();
   }
   landmark_on_arm_.assign(model_.landmarks.size(), false);
+  landmark_arm_side_.assign(model_.landmarks.size(), -1);
   for (std::size_t j = 0; j < model_.landmarks.size(); ++j) {
     const int bone = model_.landmarks[j].bone;
-    landmark_on_arm_[j] = bone >= 0 && bone_side[static_cast<std::size_t>(bone)] >= 0;
+    if (bone >= 0) landmark_arm_side_[j] = bone_side[static_cast<std::size_t>(bone)];
+    landmark_on_arm_[j] = landmark_arm_side_[j] >= 0;
   }
-  for (int v = 0; v < model_.num_vertices(); ++v) {
-    int dominant = -1;
-    double most = 0;
-    for (int k = model_.weight_offset[static_cast<std::size_t>(v)];
-         k < model_.weight_offset[static_cast<std::size_t>(v) + 1]; ++k) {
-      if (model_.weight_value[static_cast<std::size_t>(k)] > most) {
-        most = model_.weight_value[static_cast<std::size_t>(k)];
-        dominant = model_.weight_bone[static_cast<std::size_t>(k)];
-      }
-    }
-    if (dominant >= 0)
-      vertex_arm_side_[static_cast<std::size_t>(v)] = bone_side[static_cast<std::size_t>(dominant)];
+  const std::vector<int> dominant = DominantBoneOfVertices(model_);
+  for (std::size_t v = 0; v < dominant.size(); ++v) {
+    if (dominant[v] >= 0) vertex_arm_side_[v] = bone_side[static_cast<std::size_t>(dominant[v])];
   }
 }
 
@@ -1099,7 +1094,7 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   LevenbergMarquardtSummary solve;
   Clock::time_point stage = Clock::now();
   if (problem_.features().num_present() > 0) {
-    problem_.features().set_weight(options_.feature_schedule.WeightAt(0));
+    SetFeatureWeight(0);
     problem_.set_solver_options(ik_solver_);
     solve = problem_.Solve(pose);
     summary_.iterations += solve.iterations;
@@ -1123,7 +1118,7 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
     summary_.correspondences_ms += MillisecondsSince(stage);
 
     stage = Clock::now();
-    problem_.features().set_weight(options_.feature_schedule.WeightAt(k));
+    SetFeatureWeight(k);
     solve = problem_.Solve(pose);
     summary_.iterations += solve.iterations;
     summary_.solve_ms += MillisecondsSince(stage);
@@ -1137,6 +1132,24 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   summary_.termination = solve.termination;
   summary_.total_ms = MillisecondsSince(frame_start);
   return pose;
+}
+
+void Tracker::SetFeatureWeight(int k) {
+  const double weight = options_.feature_schedule.WeightAt(k);
+  const double held = options_.hidden_arm_feature_weight;
+  const bool unseen[2] = {arm_unseen_frames_[0] > 0, arm_unseen_frames_[1] > 0};
+  if (!(held > weight) || !(unseen[0] || unseen[1])) {
+    problem_.features().set_weight(weight);
+    problem_.features().SetObservations(model_, gated_features_, Eigen::Isometry3d::Identity());
+    return;
+  }
+  weighted_features_ = gated_features_;
+  for (std::size_t j = 0; j < weighted_features_.confidence.size(); ++j) {
+    const int side = landmark_arm_side_[j];
+    if (side < 0 || !unseen[side]) weighted_features_.confidence[j] *= weight / held;
+  }
+  problem_.features().set_weight(held);
+  problem_.features().SetObservations(model_, weighted_features_, Eigen::Isometry3d::Identity());
 }
 
 }  // namespace bodies

@@ -128,6 +128,12 @@ struct TrackerOptions {
   // turns above, with the mirroring: 10 lost frames at 1, 6 at 30; 31 on the default turn 11
   // alone at 100 (the arm then lags far behind a real raise). 1 = no change.
   double hidden_arm_smoothness_scale = 30;
+  // The features of an arm the previous frame did not see keep at least this weight through
+  // the outer iterations, where the schedule (feature_schedule) lowers the others: with no depth
+  // data the tracker's joints are the arm's only evidence. With the faster schedule (decay 0.1)
+  // the default turn 7 with landmarks lost frame 230 (right hand 34 cm off) without it, none
+  // with it. 0 = the schedule for every joint.
+  double hidden_arm_feature_weight = 10;
   // Tracking failure (TrackNext): the overlap below min_overlap, or the frame's depth
   // discrepancy (DepthDiscrepancy) above max_discrepancy_m or above failure_discrepancy_ratio
   // times the median of the last discrepancy_window frames. A well tracked Kinect frame scores
@@ -353,6 +359,10 @@ class Tracker {
   // Copies the features into gated_features_, dropping those that jumped away from the previous
   // pose (max_feature_jump_m) when `gate`; all missing without features.
   void GateFeatures(const FeatureObservations* features, bool gate);
+  // Sets the feature term's weight for outer iteration k (0 = the IK): the schedule's, with the
+  // features of an unseen arm held at hidden_arm_feature_weight (their confidence scaled up
+  // against the others', which the term's weight cannot do per joint).
+  void SetFeatureWeight(int k);
   void ComputeVertexNormals();
   void FindSurfaceCorrespondences();
   void FindContourCorrespondences();
@@ -505,7 +515,9 @@ class Tracker {
   void RememberPreviousLandmarks();
   // recovery_motion_penalty times the skinner's arm motion; 0 on the first frame.
   double RecoveryMotionPenalty();
-  std::vector<bool> landmark_on_arm_;  // per landmark: on a bone of an arm chain
+  std::vector<bool> landmark_on_arm_;      // per landmark: on a bone of an arm chain
+  std::vector<int> landmark_arm_side_;     // per landmark: the side of that arm, or -1
+  FeatureObservations weighted_features_;  // gated_features_ under hidden_arm_feature_weight
   int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
   // Per side, the bones between the upper arm and the spine (a clavicle), which an arm
   // hypothesis sets to rest: a lost arm's clavicle is often turned far off (default turn 11,

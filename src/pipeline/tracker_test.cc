@@ -325,8 +325,9 @@ Eigen::VectorXd TruePose(const std::string& folder) {
 // arms rise sideways from rest to 20 degrees above horizontal and fall again, one of them behind
 // the body. Tracked from depth alone from the true pose of frame 0; returns
 // the mean error (metres) over the frames of the hand that is farther from the camera, and in
-// *lost the frames whose mean joint error is above 5 cm.
-double HiddenHandError(const TrackerOptions& options, int* lost) {
+// *lost the frames whose mean joint error is above 5 cm. With `landmarks`, the simulated
+// tracker's joints are fed too.
+double HiddenHandError(const TrackerOptions& options, int* lost, bool landmarks = false) {
   SimulatorOptions o;
   o.seed = 7;
   o.frames = 60;
@@ -349,7 +350,9 @@ double HiddenHandError(const TrackerOptions& options, int* lost) {
   *lost = 0;
   for (int f = 1; f < reader.num_frames(); ++f) {
     reader.ReadDepth(f, depth);
-    tracker.TrackNext(depth, info.depth_scale, info.camera, nullptr);
+    const FeatureObservations features =
+        landmarks ? FeaturesOfFrame(model, reader.landmarks(), f) : FeatureObservations();
+    tracker.TrackNext(depth, info.depth_scale, info.camera, landmarks ? &features : nullptr);
     const nlohmann::json& truth = gt["frames"][f]["joints_camera"];
     const auto left = truth["left_hand"].get<std::vector<double>>();
     const auto right = truth["right_hand"].get<std::vector<double>>();
@@ -374,6 +377,24 @@ TEST(Tracker, AnArmBehindTheBodyFollowsTheMirrorImageOfTheSeenOne) {
   EXPECT_LT(mirrored, 0.35 * sunk);  // 76 mm against 303 mm
   EXPECT_LE(lost_mirrored, 2);       // 0 frames against 28
   EXPECT_LT(4 * lost_mirrored, lost_sinking);
+}
+
+// With the simulated tracker's joints, the arm behind the body keeps its joints' weight
+// (hidden_arm_feature_weight) where the schedule lowers the others.
+TEST(Tracker, AnArmBehindTheBodyKeepsItsFeatures) {
+  int lost_held = 0, lost_scheduled = 0;
+  const double held = HiddenHandError(TrackerOptions{}, &lost_held, /*landmarks=*/true);
+  TrackerOptions scheduled;
+  scheduled.hidden_arm_feature_weight = 0;
+  const double plain = HiddenHandError(scheduled, &lost_scheduled, /*landmarks=*/true);
+  std::printf(
+      "hand behind the body, landmarks: %.1f mm held (%d frames over 5 cm), %.1f mm not "
+      "(%d)\n",
+      1000 * held, lost_held, 1000 * plain, lost_scheduled);
+  // Measured 66.5 mm against 67.5 (0 lost frames each): small here, where the mirror already
+  // holds the arm; on the default turn 7 with landmarks it kept frame 230 (5.4 cm without).
+  EXPECT_LT(held, plain);
+  EXPECT_LE(lost_held, lost_scheduled);
 }
 
 // The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
