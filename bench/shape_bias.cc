@@ -72,6 +72,17 @@ int main(int argc, char** argv) {
     std::vector<std::size_t> bin_of;
     std::vector<ContourCorrespondence> outline;
     Eigen::VectorXd posed;
+    // Mean signed residual of the rows the modelers take, per group of body parts (trunk, arms,
+    // legs) over every frame: surface n^T (v - x) in mm, outline m^T (pi(v) - u) in px (+ = the
+    // model outside its target). A part whose mean is off zero at the true shape is biased.
+    const std::vector<BodyPart> vertex_part = BodyPartOfVertices(model);
+    auto group_of = [&](int vertex) {
+      const BodyPart part = vertex_part[vertex];
+      return part == BodyPart::kTrunk                                    ? 0
+             : part == BodyPart::kLeftArm || part == BodyPart::kRightArm ? 1
+                                                                         : 2;
+    };
+    double part_sum[2][3] = {}, part_weight[2][3] = {};
     options.on_frame = [&](int, const FitFrame& frame, Tracker& tracker) {
       const std::span<const SurfaceCorrespondence> surface = tracker.surface_matches();
       // The outline matches only, as FitSequence feeds its Modeler (FitOptions).
@@ -83,6 +94,23 @@ int main(int argc, char** argv) {
       const bool added = modelers[0].AddFrame(tracker.skinner(), surface, {}, tracker.camera());
       modelers[1].AddFrame(tracker.skinner(), {}, contour, tracker.camera());
       modelers[2].AddFrame(tracker.skinner(), surface, contour, tracker.camera());
+      if (added) {
+        tracker.skinner().PoseVertices(posed);
+        for (const SurfaceCorrespondence& c : surface) {
+          const int g = group_of(c.vertex);
+          part_sum[0][g] +=
+              c.weight * 1000 *
+              c.normal_in_camera.dot(posed.segment<3>(3 * c.vertex) - c.point_in_camera);
+          part_weight[0][g] += c.weight;
+        }
+        for (const ContourCorrespondence& c : outline) {
+          const int g = group_of(c.vertex);
+          part_sum[1][g] +=
+              c.weight *
+              c.normal.dot(tracker.camera().Project(posed.segment<3>(3 * c.vertex)) - c.pixel);
+          part_weight[1][g] += c.weight;
+        }
+      }
       if (frame.index % 15 == 0) {
         // Signed point-to-plane residuals n^T (v - x) at the true shape, by the angle between
         // the scan normal and the viewing ray: a bias shows as a mean away from zero.
@@ -126,6 +154,13 @@ int main(int argc, char** argv) {
       bin_of.push_back(static_cast<std::size_t>(frame.index) / 30);
     };
     FitSequence(model, reader, options);
+    std::printf("mean residual by part (trunk / arms / legs): surface mm");
+    for (int g = 0; g < 3; ++g)
+      std::printf(" %+.3f", part_sum[0][g] / std::max(part_weight[0][g], 1e-9));
+    std::printf(", outline px");
+    for (int g = 0; g < 3; ++g)
+      std::printf(" %+.3f", part_sum[1][g] / std::max(part_weight[1][g], 1e-9));
+    std::printf("\n");
     const nlohmann::json true_cm = MeasurementsToJson(MeasureBody(model, truth));
     std::printf("%-16s", "term/start");
     for (const auto& [key, value] : true_cm.items()) std::printf(" %9s", key.c_str());

@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # Shape accuracy on simulated sequences (issue 6, the paper's Table 1): simulates SUBJECTS
-# MakeHuman `macro+measure` subjects (subject seeds 11, 12, ...), each turning in SEQUENCES
-# sequences (seeds 1, 2, ...) with 6 non-blendshape bumps (so the truth is outside the basis) and
-# Kinect v1 noise, fits every sequence with `bodies fit`, and prints `bodies eval` over all of
-# them: per measurement the mean error with its 95 % interval, the ISO 20685-1 verdict and the
-# per-subject repeatability.
+# MakeHuman `macro+measure` subjects (subject seeds 11, 12, ...; FIRST_SUBJECT), each turning in
+# SEQUENCES sequences (seeds 1, 2, ...) with 6 non-blendshape bumps (so the truth is outside the
+# basis) and Kinect v1 noise, fits every sequence with `bodies fit`, and prints `bodies eval`
+# over all of them: per measurement the mean error with its 95 % interval, the ISO 20685-1
+# verdict and the per-subject repeatability.
 #
 #   scripts/eval_shape.sh                          # 4 x 4 sequences, landmarks
 #   FLAGS=--no-landmarks scripts/eval_shape.sh     # depth only
 #   CONFIG=my.json WORK=/tmp/shape scripts/eval_shape.sh
 #
 # Environment: BODIES (the binary; default build/apps/bodies/bodies), BODIES_SHARED_DIR (default
-# ../shared: makehuman/), SUBJECTS (4), SEQUENCES (4), FRAMES (300), LANES (parallel fits, 2),
+# ../shared: makehuman/), SUBJECTS (4), FIRST_SUBJECT (11: a held-out set, e.g. 21, checks a
+# setting chosen on the usual one), SEQUENCES (4), FRAMES (300), LANES (parallel fits, 2),
 # THREADS (per fit, 1), FLAGS (extra `fit` flags), CONFIG (a `fit --config` file), NAME (the fit
 # folder's name inside each sequence folder, default "fit"), WORK (kept folder; the sequences
 # are simulated once and reused by later runs with the same WORK; default a temporary folder).
@@ -21,6 +22,7 @@ cd "$(dirname "$0")/.."
 BODIES=${BODIES:-build/apps/bodies/bodies}
 SHARED=${BODIES_SHARED_DIR:-../shared}
 SUBJECTS=${SUBJECTS:-4}
+FIRST_SUBJECT=${FIRST_SUBJECT:-11}
 SEQUENCES=${SEQUENCES:-4}
 FRAMES=${FRAMES:-300}
 LANES=${LANES:-2}
@@ -43,7 +45,7 @@ fi
 jobs=()
 for ((s = 0; s < SUBJECTS; ++s)); do
   for ((k = 1; k <= SEQUENCES; ++k)); do
-    jobs+=("$((11 + s)) $k")
+    jobs+=("$((FIRST_SUBJECT + s)) $k")
   done
 done
 
