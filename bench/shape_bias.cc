@@ -94,8 +94,8 @@ int main(int argc, char** argv) {
       const bool added = modelers[0].AddFrame(tracker.skinner(), surface, {}, tracker.camera());
       modelers[1].AddFrame(tracker.skinner(), {}, contour, tracker.camera());
       modelers[2].AddFrame(tracker.skinner(), surface, contour, tracker.camera());
+      tracker.skinner().PoseVertices(posed);  // at the true shape and the tracked pose
       if (added) {
-        tracker.skinner().PoseVertices(posed);
         for (const SurfaceCorrespondence& c : surface) {
           const int g = group_of(c.vertex);
           part_sum[0][g] +=
@@ -114,7 +114,6 @@ int main(int argc, char** argv) {
       if (frame.index % 15 == 0) {
         // Signed point-to-plane residuals n^T (v - x) at the true shape, by the angle between
         // the scan normal and the viewing ray: a bias shows as a mean away from zero.
-        tracker.skinner().PoseVertices(posed);
         double sum[4] = {0, 0, 0, 0}, weight[4] = {0, 0, 0, 0};
         for (const SurfaceCorrespondence& c : surface) {
           const Eigen::Vector3d v = posed.segment<3>(3 * c.vertex);

@@ -196,12 +196,10 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     }
     if (!complete) arm_mirror_[side].clear();
   }
-  landmark_on_arm_.assign(model_.landmarks.size(), false);
   landmark_arm_side_.assign(model_.landmarks.size(), -1);
   for (std::size_t j = 0; j < model_.landmarks.size(); ++j) {
     const int bone = model_.landmarks[j].bone;
     if (bone >= 0) landmark_arm_side_[j] = bone_side[static_cast<std::size_t>(bone)];
-    landmark_on_arm_[j] = landmark_arm_side_[j] >= 0;
   }
   const std::vector<int> dominant = DominantBoneOfVertices(model_);
   for (std::size_t v = 0; v < dominant.size(); ++v) {
@@ -745,7 +743,7 @@ double Tracker::LandmarkMotion(bool arms_only) {
   if (count == 0 || previous_landmarks_.size() != landmarks_.size()) return 0;
   double sum = 0;
   for (Eigen::Index j = 0; j < count; ++j)
-    if (!arms_only || landmark_on_arm_[static_cast<std::size_t>(j)])
+    if (!arms_only || landmark_arm_side_[static_cast<std::size_t>(j)] >= 0)
       sum += (landmarks_.segment<3>(3 * j) - previous_landmarks_.segment<3>(3 * j)).norm();
   return sum / static_cast<double>(count);
 }
@@ -1138,9 +1136,11 @@ void Tracker::SetFeatureWeight(int k) {
   const double weight = options_.feature_schedule.WeightAt(k);
   const double held = options_.hidden_arm_feature_weight;
   const bool unseen[2] = {arm_unseen_frames_[0] > 0, arm_unseen_frames_[1] > 0};
+  // TrackFrame sets gated_features_ before the IK. The schedule never rises again (decay <= 1),
+  // so once an iteration has held the unseen arm every later one does: the plain case only ever
+  // comes first, with those observations still in place.
   if (!(held > weight) || !(unseen[0] || unseen[1])) {
     problem_.features().set_weight(weight);
-    problem_.features().SetObservations(model_, gated_features_, Eigen::Isometry3d::Identity());
     return;
   }
   weighted_features_ = gated_features_;

@@ -515,7 +515,6 @@ class Tracker {
   void RememberPreviousLandmarks();
   // recovery_motion_penalty times the skinner's arm motion; 0 on the first frame.
   double RecoveryMotionPenalty();
-  std::vector<bool> landmark_on_arm_;      // per landmark: on a bone of an arm chain
   std::vector<int> landmark_arm_side_;     // per landmark: the side of that arm, or -1
   FeatureObservations weighted_features_;  // gated_features_ under hidden_arm_feature_weight
   int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
