@@ -42,6 +42,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "min_overlap", &t.min_overlap},
       {"tracker", "prediction_gain", &t.prediction_gain},
       {"tracker", "mirror_hidden_arm", &t.mirror_hidden_arm},
+      {"tracker", "mirror_arm_held_by_landmarks", &t.mirror_arm_held_by_landmarks},
       {"tracker", "hidden_arm_max_matches", &t.hidden_arm_max_matches},
       {"tracker", "hidden_arm_smoothness_scale", &t.hidden_arm_smoothness_scale},
       {"tracker", "hidden_arm_feature_weight", &t.hidden_arm_feature_weight},

@@ -703,9 +703,19 @@ void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
     add(SwingToward(rest, Eigen::Vector3d::UnitZ(), swing));
 }
 
+bool Tracker::ArmHeldByFeatures(int side) const {
+  if (options_.mirror_arm_held_by_landmarks) return false;
+  int present = 0;
+  for (std::size_t j = 0; j < gated_features_.confidence.size(); ++j)
+    if (landmark_arm_side_[j] == side && gated_features_.positions_in_camera[j] &&
+        gated_features_.confidence[j] > 0)
+      ++present;
+  return present >= 2;
+}
+
 int Tracker::MirrorHiddenArm(Eigen::VectorXd& pose) const {
   for (int side = 0; side < 2; ++side) {
-    if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side]) {
+    if (arm_unseen_frames_[side] > arm_unseen_frames_[1 - side] && !ArmHeldByFeatures(side)) {
       MirrorArm(1 - side, pose);
       return side;
     }

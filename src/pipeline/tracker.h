@@ -120,6 +120,14 @@ struct TrackerOptions {
   // become 10; with the two settings below, 6; with the recovery hypotheses scored mirrored too, 1.
   bool mirror_hidden_arm = true;
   int hidden_arm_max_matches = 10;
+  // Whether the mirror image also replaces a hidden arm that at least two of the frame's
+  // landmarks (the skeleton tracker's joints) place. Off: those joints are the better evidence,
+  // and the scanning protocol's symmetry is only approximate. With landmarks (eval_tracking.sh,
+  // shape from gt), mean joint error / lost frames on the default turn 7 / turn 11 / 12_02 and
+  // MakeHuman turn 7 / turn 11 / 12_02: 0.88 / 1.06 / 0.79 / 1.06 (1) / 1.26 / 1.03 cm with,
+  // 0.83 / 1.01 / 0.79 / 1.04 (0) / 1.26 / 1.03 without (MakeHuman turn 7's frame 83: the
+  // left hand 33 cm off, where the landmarks had it within 3 cm).
+  bool mirror_arm_held_by_landmarks = false;
   // The smoothness weight on the joint angles of an arm the previous frame did not see (fewer
   // than hidden_arm_max_matches surface matches: behind the body, or pointing at the camera,
   // where the grazing sides of the arm leave no data and its end is cut from the person mask
@@ -537,6 +545,9 @@ class Tracker {
   // MirrorArm from the arm seen more recently, when the other was not seen in the last frame;
   // returns the side set to the mirror image, or -1.
   int MirrorHiddenArm(Eigen::VectorXd& pose) const;
+  // Whether the gated features (of the last TrackFrame) hold at least two landmarks of arm
+  // `side` (mirror_arm_held_by_landmarks).
+  bool ArmHeldByFeatures(int side) const;
   // Per pose column, the smoothness weight's multiplier (hidden_arm_smoothness_scale).
   Eigen::VectorXd smoothness_scale_;
   // TrackNext's history: the last two poses (history_ of them valid).

@@ -391,10 +391,26 @@ TEST(Tracker, AnArmBehindTheBodyKeepsItsFeatures) {
       "hand behind the body, landmarks: %.1f mm held (%d frames over 5 cm), %.1f mm not "
       "(%d)\n",
       1000 * held, lost_held, 1000 * plain, lost_scheduled);
-  // Measured 66.5 mm against 67.5 (0 lost frames each): small here, where the mirror already
-  // holds the arm; on the default turn 7 with landmarks it kept frame 230 (5.4 cm without).
+  // Measured 24.3 mm against 55.3 (0 lost frames each); on the default turn 7 with landmarks it
+  // kept frame 230 (5.4 cm without).
   EXPECT_LT(held, plain);
   EXPECT_LE(lost_held, lost_scheduled);
+}
+
+// An arm that the depth does not show but the landmarks place follows them, not the mirror
+// image of the other arm.
+TEST(Tracker, AHiddenArmThatTheLandmarksPlaceIsNotMirrored) {
+  int lost_placed = 0, lost_mirrored = 0;
+  const double placed = HiddenHandError(TrackerOptions{}, &lost_placed, /*landmarks=*/true);
+  TrackerOptions mirror;
+  mirror.mirror_arm_held_by_landmarks = true;
+  const double mirrored = HiddenHandError(mirror, &lost_mirrored, /*landmarks=*/true);
+  std::printf(
+      "hand behind the body, landmarks: %.1f mm placed by them (%d frames over 5 cm), %.1f mm "
+      "mirrored (%d)\n",
+      1000 * placed, lost_placed, 1000 * mirrored, lost_mirrored);
+  EXPECT_LT(placed, 0.5 * mirrored);  // 24.3 mm against 66.5
+  EXPECT_LE(lost_placed, lost_mirrored);
 }
 
 // The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
