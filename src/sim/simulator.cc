@@ -76,9 +76,10 @@ void SimulatorOptions::Check() const {
   if (frames <= 0) ThrowInputError("--frames", "must be a positive number of frames");
   if (!(fps > 0)) ThrowInputError("simulator options", "fps must be positive");
   if (!(camera_distance_min_m > 0 && camera_distance_min_m <= camera_distance_max_m &&
-        camera_height_min_m <= camera_height_max_m)) {
-    ThrowInputError("simulator options",
-                    "camera distance/height ranges must be ordered and positive");
+        camera_height_min_m <= camera_height_max_m && min_edge_margin_px >= 0)) {
+    ThrowInputError(
+        "simulator options",
+        "camera distance/height ranges must be ordered and positive, min_edge_margin_px >= 0");
   }
   camera.Check("simulator camera");
   motion_options.Check();
@@ -118,21 +119,38 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   Skinner skinner(model);
   skinner.SetShape(subject.shape);
   double sole_y = INFINITY;
-  for (int i = 0; i < model.num_vertices(); ++i)
+  double top_y = -INFINITY;
+  for (int i = 0; i < model.num_vertices(); ++i) {
     sole_y = std::min(sole_y, skinner.rest_vertices()[3 * i + 1]);
+    top_y = std::max(top_y, skinner.rest_vertices()[3 * i + 1]);
+  }
   const Eigen::Isometry3d world_from_model(Eigen::Translation3d(0, -sole_y, 0));
   const Eigen::Vector3d root_rest_head = skinner.rest_joints().head<3>();
 
   std::mt19937_64 camera_rng(SubSeed(options.seed, kCameraStream));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double distance =
+  double distance =
       options.camera_distance_min_m +
       unit(camera_rng) * (options.camera_distance_max_m - options.camera_distance_min_m);
   const double height =
       options.camera_height_min_m +
       unit(camera_rng) * (options.camera_height_max_m - options.camera_height_min_m);
-  const Eigen::Isometry3d camera_from_world = CameraFromWorldLookingAt(
-      Eigen::Vector3d(0, height, distance), Eigen::Vector3d(0, options.look_at_height_m, 0));
+  const double stature = top_y - sole_y;
+  const auto camera_at = [&](double d) {
+    return CameraFromWorldLookingAt(Eigen::Vector3d(0, height, d),
+                                    Eigen::Vector3d(0, options.look_at_height_m, 0));
+  };
+  const auto fits = [&](double d) {
+    const Eigen::Isometry3d c = camera_at(d);
+    const double margin = options.min_edge_margin_px;
+    const Eigen::Vector3d top = c * Eigen::Vector3d(0, stature, 0);
+    const Eigen::Vector3d sole = c * Eigen::Vector3d(0, 0, 0);
+    return top.z() > 0 && sole.z() > 0 && options.camera.Project(top).y() >= margin &&
+           options.camera.Project(sole).y() <= options.camera.height - 1 - margin;
+  };
+  if (options.min_edge_margin_px > 0)
+    for (int step = 0; step < 500 && !fits(distance); ++step) distance += 0.01;
+  const Eigen::Isometry3d camera_from_world = camera_at(distance);
   const Eigen::Isometry3d camera_from_model = camera_from_world * world_from_model;
   const Scene scene = MakeScene(options.scene, SubSeed(options.seed, kSceneStream));
 

@@ -45,6 +45,12 @@ struct SimulatorOptions {
   double camera_height_min_m = 0.9;
   double camera_height_max_m = 1.2;
   double look_at_height_m = 0.95;  // the camera aims at this height on the person's axis
+  // A subject too tall for the drawn distance steps back (in 1 cm steps) until the top of the
+  // rest body is at least this many pixels below the image's top edge and the soles as far
+  // above its bottom edge, as a scanning protocol would ask: at 2.5 m the image ends about
+  // 1.95 m above the floor, and a 2.1 m MakeHuman subject lost its head (stature fitted 4-10 cm
+  // short without landmarks). 0 = the drawn distance whatever the subject.
+  double min_edge_margin_px = 10;
   SceneOptions scene;
   KinectNoiseOptions kinect;
   TrackerSimOptions tracker;  // its seed is replaced by one derived from `seed`

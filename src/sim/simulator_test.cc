@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -143,6 +144,43 @@ TEST(Simulator, OptionsSwitchOutputsOff) {
   for (const auto& [name, weight] : gt["shape"].items())
     EXPECT_EQ(weight.get<double>(), 0.0) << name;
   EXPECT_EQ(gt["noise"]["model"], "none");
+}
+
+// The topmost image row showing the person (depth within 0.6 m of the camera's distance: the
+// wall stands 1.5 m behind them) in the first frame, and the camera's distance from gt.json.
+std::pair<int, double> TopRowOfPerson(const SimulatorOptions& o, const std::string& name) {
+  const fs::path dir = FreshDir(name);
+  SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
+  std::ifstream in(dir / "gt" / "gt.json");
+  const double distance = nlohmann::json::parse(in)["camera"]["distance_m"].get<double>();
+  SequenceReader reader(dir.string());
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(0, depth);
+  for (int y = 0; y < depth.height(); ++y)
+    for (int x = 0; x < depth.width(); ++x)
+      if (depth(x, y) > 0 && std::abs(depth(x, y) * 0.001 - distance) < 0.6) return {y, distance};
+  return {-1, distance};
+}
+
+// A subject too tall for the view steps back until the whole body is in it.
+TEST(Simulator, ATallSubjectStepsBackUntilTheHeadIsInView) {
+  SimulatorOptions o = SmallOptions();
+  o.frames = 1;
+  o.rgb = false;
+  o.landmarks = false;
+  o.noise = false;
+  o.subject.kind = "mean";
+  o.camera.fy *= 1.6;  // a narrower vertical field of view: the head leaves it at 2.3-2.7 m
+  o.min_edge_margin_px = 0;
+  const auto [cut_row, drawn] = TopRowOfPerson(o, "tall_cut");
+  o.min_edge_margin_px = 5;
+  const auto [row, distance] = TopRowOfPerson(o, "tall_back");
+  std::printf("top row of the person: %d at the drawn %.2f m, %d at %.2f m\n", cut_row, drawn, row,
+              distance);
+  EXPECT_EQ(cut_row, 0);
+  EXPECT_LE(drawn, o.camera_distance_max_m);
+  EXPECT_GT(distance, drawn + 0.1);
+  EXPECT_GE(row, 4);  // the margin is for the top of the rest mesh, the head rounds it off
 }
 
 TEST(Simulator, RefusesToReplaceAFolderThatIsNotASequence) {
