@@ -228,6 +228,10 @@ TEST(BodiesCli, FitWritesEveryOutputOfAScan) {
     EXPECT_GT(result["measurements_cm"][key].get<double>(), 10.0) << key;
   EXPECT_EQ(result["shape"].size(), 20u);
   EXPECT_GT(result["frames_used_for_shape"].get<int>(), 0);
+  // The default subject stands wholly in view: nothing to warn about.
+  EXPECT_EQ(result["frames_top_cut"].get<int>(), 0);
+  EXPECT_EQ(result["warnings"], nlohmann::json::array());
+  EXPECT_FALSE(result["frames"][0]["top_cut"].get<bool>());
   EXPECT_GT(result["timings_ms"]["modeling"].get<double>(), 0.0);
   EXPECT_EQ(result["reg"], "l1");
   // The motion of the glb: one keyframe per tracked frame (8), in the BVH too.

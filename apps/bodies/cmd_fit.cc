@@ -196,6 +196,7 @@ FitReport RunFit(const FitRequest& request) {
          {"explained", s.explained},
          {"arm_found", s.arm_found},
          {"used_for_shape", frame.used_for_shape},
+         {"top_cut", frame.top_cut},
          {"reason", frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},
          {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},
                                                             {"recovered", s.recovered}}
@@ -219,6 +220,8 @@ FitReport RunFit(const FitRequest& request) {
       {"measurements_cm", MeasurementsToJson(measurements)},
       {"frames", frames},
       {"frames_used_for_shape", fit.frames_used},
+      {"frames_top_cut", fit.frames_top_cut},
+      {"warnings", fit.warnings},
       {"passes", fit.passes},
       {"pass_changes", fit.pass_changes},
       {"timings_ms",
@@ -273,6 +276,8 @@ FitReport RunFit(const FitRequest& request) {
   }
 
   output.Publish();
+  for (const std::string& warning : fit.warnings)
+    std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), warning.c_str());
   FitReport report;
   report.frames = count;
   report.frames_used = fit.frames_used;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
 #include "measure/measurements.h"
@@ -238,6 +239,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     modeler.Reset();
     result.frames.assign(static_cast<std::size_t>(count), FitFrame());
     result.frames_used = 0;
+    result.frames_top_cut = 0;
     result.preprocess_ms = result.ik_ms = result.correspondences_ms = result.solve_ms =
         result.track_ms = 0;
     for (int f = 0; f < count; ++f) {
@@ -250,6 +252,8 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera,
                                      landmarks ? &features : nullptr, source);
       frame.summary = tracker.summary();
+      frame.top_cut = ReachesTopEdge(tracker.person_mask());
+      result.frames_top_cut += frame.top_cut;
       tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
       frame.joints_camera.resize(model.landmarks.size());
       for (std::size_t j = 0; j < frame.joints_camera.size(); ++j)
@@ -309,12 +313,30 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   if (!offline && !track_only && fit.final_shape_from_all_frames && modeler.num_frames() > 0)
     shape = modeler.SolveOverAllFrames();
   result.shape = shape;
+  if (result.frames_top_cut > kTopCutWarningFraction * count) {
+    char text[256];
+    std::snprintf(text, sizeof(text),
+                  "the person reaches the top edge of the image in %d of %d frames: the top of "
+                  "the body is out of view, so the stature is not measured (step back from the "
+                  "camera)",
+                  result.frames_top_cut, count);
+    result.warnings.emplace_back(text);
+  }
   for (double* stage : {&result.preprocess_ms, &result.ik_ms, &result.correspondences_ms,
                         &result.solve_ms, &result.track_ms})
     *stage /= count;
   result.modeling_ms = modeling_ms / result.frames_processed;
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
+}
+
+bool ReachesTopEdge(const Image<std::uint8_t>& mask, int rows) {
+  for (int y = 0; y < std::min(rows, mask.height()); ++y) {
+    const std::uint8_t* row = mask.row(y);
+    for (int x = 0; x < mask.width(); ++x)
+      if (row[x] != 0) return true;
+  }
+  return false;
 }
 
 }  // namespace bodies

@@ -33,6 +33,9 @@ struct FitFrame {
   TrackerSummary summary;
   bool used_for_shape = false;
   std::string reason;  // why the frame gave no modelling constraints ("" when used)
+  // The person mask reached the image's top edge (ReachesTopEdge): the top of the body was out
+  // of view.
+  bool top_cut = false;
 };
 
 struct FitResult {
@@ -55,7 +58,17 @@ struct FitResult {
   bool floor_found = false;
   Eigen::Vector3d floor_normal_in_camera{0, -1, 0};
   double floor_offset = 0;
+  int frames_top_cut = 0;  // of the last pass (FitFrame::top_cut)
+  // What the user should know about the result's reliability (one sentence each): the body's
+  // top out of view in more than kTopCutWarningFraction of the frames.
+  std::vector<std::string> warnings;
 };
+
+inline constexpr double kTopCutWarningFraction = 0.05;
+
+// Whether any pixel of `mask` in its first `rows` rows is set: the person reaches the image's
+// top edge, so the top of their head (and their stature) is not seen.
+bool ReachesTopEdge(const Image<std::uint8_t>& mask, int rows = 2);
 
 struct FitSessionOptions {
   FitSettings settings;

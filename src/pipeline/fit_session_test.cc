@@ -5,8 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/sequence.h"
 #include "measure/measurements.h"
 #include "model/default_model.h"
+#include "sim/simulator.h"
+#include "testing/temp_folder.h"
 
 namespace bodies {
 namespace {
@@ -43,6 +46,50 @@ TEST(FitSession, OnlyOutlineContourMatchesConstrainTheShape) {
   ASSERT_EQ(outline.size(), 2u);
   EXPECT_EQ(outline[0].vertex, 1);
   EXPECT_EQ(outline[1].vertex, 3);
+}
+
+TEST(FitSession, ReachesTopEdgeLooksAtTheFirstRowsOnly) {
+  Image<std::uint8_t> mask(8, 8, 0);
+  mask(3, 2) = 255;
+  EXPECT_FALSE(ReachesTopEdge(mask));
+  EXPECT_TRUE(ReachesTopEdge(mask, 3));
+  mask(7, 1) = 255;
+  EXPECT_TRUE(ReachesTopEdge(mask));
+}
+
+// Frames whose person reaches the image's top edge are counted, and warned about: a camera
+// too narrow for the subject (the simulator's step back switched off) against the same subject
+// stepping back.
+TEST(FitSession, APersonCutAtTheTopOfTheImageIsWarnedAbout) {
+  const testing::TempFolder folder;
+  const BodyModel& model = DefaultBodyModel();
+  SimulatorOptions o;
+  o.frames = 3;
+  o.rgb = false;
+  o.camera.width = 160;
+  o.camera.height = 120;
+  o.camera.fx = 570.3 / 4;
+  o.camera.fy = 1.6 * 570.3 / 4;
+  o.camera.cx = 79.5;
+  o.camera.cy = 59.5;
+  FitSessionOptions options;
+  options.fixed_shape = Eigen::VectorXd::Zero(model.num_shapes());
+  int cut[2];
+  std::size_t warnings[2];
+  for (const int margin : {0, 10}) {
+    o.min_edge_margin_px = margin;
+    const std::string dir = folder.File("margin_" + std::to_string(margin));
+    SimulateSequence(model, "default", o, dir);
+    SequenceReader reader(dir);
+    const FitResult fit = FitSequence(model, reader, options);
+    cut[margin > 0] = fit.frames_top_cut;
+    warnings[margin > 0] = fit.warnings.size();
+    for (const FitFrame& frame : fit.frames) EXPECT_EQ(frame.top_cut, margin == 0);
+  }
+  EXPECT_EQ(cut[0], 3);
+  EXPECT_EQ(warnings[0], 1u);
+  EXPECT_EQ(cut[1], 0);
+  EXPECT_EQ(warnings[1], 0u);
 }
 
 }  // namespace
