@@ -60,6 +60,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "contour_rim_offset", &t.contour_rim_offset},
       {"tracker", "outline_closing_px", &t.outline_closing_px},
       {"tracker", "outline_edge_bleed_px", &t.outline_edge_bleed_px},
+      {"tracker", "outline_arm_extra_bleed_px", &t.outline_arm_extra_bleed_px},
       {"tracker", "outline_edge_grazing_rad", &t.outline_edge_grazing_rad},
       {"tracker", "outline_edge_in_tracking", &t.outline_edge_in_tracking},
       {"tracker", "recovery_arm_motion_penalty", &t.recovery_arm_motion_penalty},

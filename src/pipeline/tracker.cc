@@ -59,6 +59,8 @@ void TrackerOptions::Check() const {
   require(max_contour_distance_px > 0, "max_contour_distance_px must be > 0");
   require(std::isfinite(outline_edge_bleed_px) && std::abs(outline_edge_bleed_px) <= 5,
           "outline_edge_bleed_px must be in [-5, 5]");
+  require(std::isfinite(outline_arm_extra_bleed_px) && std::abs(outline_arm_extra_bleed_px) <= 5,
+          "outline_arm_extra_bleed_px must be in [-5, 5]");
   require(outline_edge_grazing_rad > 0 && outline_edge_grazing_rad <= M_PI / 2,
           "outline_edge_grazing_rad must be in (0, pi/2]");
   require(outline_closing_px >= 0 && outline_closing_px <= 10,
@@ -201,6 +203,11 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     const int bone = model_.landmarks[j].bone;
     if (bone >= 0) landmark_arm_side_[j] = bone_side[static_cast<std::size_t>(bone)];
   }
+  const std::vector<BodyPart> parts = BodyPartOfVertices(model_);
+  vertex_edge_bleed_px_.assign(parts.size(), options_.outline_edge_bleed_px);
+  for (std::size_t v = 0; v < parts.size(); ++v)
+    if (parts[v] == BodyPart::kLeftArm || parts[v] == BodyPart::kRightArm)
+      vertex_edge_bleed_px_[v] += options_.outline_arm_extra_bleed_px;
   const std::vector<int> dominant = DominantBoneOfVertices(model_);
   for (std::size_t v = 0; v < dominant.size(); ++v) {
     if (dominant[v] >= 0) vertex_arm_side_[v] = bone_side[static_cast<std::size_t>(dominant[v])];
@@ -532,7 +539,9 @@ void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
     // The sensor's outline lies outline_edge_bleed_px outside the body's, one pixel less for
     // each pixel of grazing band inside it (TrackerOptions): the model's outline is expected
     // there.
-    if (predict_sensor_edge) target -= (options_.outline_edge_bleed_px - GrazingBand(s)) * normal;
+    if (predict_sensor_edge)
+      target -=
+          (vertex_edge_bleed_px_[static_cast<std::size_t>(s.vertex)] - GrazingBand(s)) * normal;
     matches->push_back({s.vertex, target, normal, 1.0 / (1.0 + distance * distance)});
   }
 }

@@ -84,6 +84,16 @@ struct TrackerOptions {
   // outline residual at the true pose of Tracker.OutlineMatchesExpectTheSensorsEdge's frame
   // (default model) is -0.74 px at 0 and -0.00 px at 1.2. 0 = no prediction.
   double outline_edge_bleed_px = 1.2;
+  // Added to outline_edge_bleed_px on the arms' vertices (BodyPartOfVertices). An arm's edges
+  // run diagonally in the image more often than the trunk's and the legs' (mostly vertical), and
+  // the sensor's square bleed window reaches farther across a diagonal edge: bench/edge_response
+  // puts the arms' outermost data pixel 0.28-0.36 px farther out than the trunk's at the same
+  // grazing band (both models). At the true pose of Tracker.OutlineMatchesExpectTheSensorsEdge's
+  // frame the arms' matches lie -0.054 px inside their targets, the rest +0.030 px: 0.08 px.
+  // Girths are sensitive to it (eval_shape.sh, landmarks; upper arm mean error [95 %] in cm):
+  // 0 +0.36 [+0.22, +0.50] (fails ISO's 0.4), 0.1 -0.07 [-0.21, +0.07], 0.3 -0.88; on the
+  // held-out subjects 21-22 (FIRST_SUBJECT=21 SUBJECTS=2 SEQUENCES=2) 0 +0.56, 0.1 +0.12.
+  double outline_arm_extra_bleed_px = 0.1;
   double outline_edge_grazing_rad = 75.0 * std::numbers::pi / 180;
   // The tracker's own contour matches expect the sensor's edge too, not only the shape fit's
   // OutlineMatches. Off: see contour_rim_offset for what it did to the depth-only tracking.
@@ -537,6 +547,9 @@ class Tracker {
   // moves each vertex most, or -1.
   std::vector<std::pair<int, int>> arm_mirror_[2];
   std::vector<int> vertex_arm_side_;
+  // Per vertex, the predicted sensor edge's offset (outline_edge_bleed_px, plus
+  // outline_arm_extra_bleed_px on the arms).
+  std::vector<double> vertex_edge_bleed_px_;
   // Per arm, the frames in a row (up to the last tracked one) that had too few surface matches
   // on it (mirror_hidden_arm); the arm unseen longer mirrors the other.
   int arm_unseen_frames_[2] = {0, 0};

@@ -491,11 +491,13 @@ TEST(Tracker, ContourMatchesCompareBoundaryPixelsNotVerticesInsideThem) {
 // the number of matches, with and without the sensor's predicted edge.
 struct OutlineResidual {
   double mean_px = 0;
+  double arms_px = 0;    // over the arms' matches alone (BodyPartOfVertices)
+  double others_px = 0;  // over the other parts' matches
   std::size_t matches = 0;
   std::size_t filtered_matches = 0;  // the tracker's matches left by OutlineContourMatches
 };
 
-OutlineResidual MeanOutlineResidual(double bleed_px) {
+OutlineResidual MeanOutlineResidual(double bleed_px, double arm_extra_px = 0) {
   const BodyModel& model = DefaultBodyModel();
   static const std::string folder = OneFrameSequence("sensor", 5, /*noise=*/true);
   SequenceReader reader(folder);
@@ -503,6 +505,7 @@ OutlineResidual MeanOutlineResidual(double bleed_px) {
   const Eigen::VectorXd truth = TruePose(folder);
   TrackerOptions options;
   options.outline_edge_bleed_px = bleed_px;
+  options.outline_arm_extra_bleed_px = arm_extra_px;
   options.outline_edge_in_tracking = false;  // the same pose for every bleed_px
   Tracker tracker(model, shape, options);
   Image<std::uint16_t> depth;
@@ -514,13 +517,19 @@ OutlineResidual MeanOutlineResidual(double bleed_px) {
   tracker.OutlineMatches(&matches);
   Eigen::VectorXd posed;
   tracker.skinner().PoseVertices(posed);
-  double sum = 0, weight = 0;
+  const std::vector<BodyPart> parts = BodyPartOfVertices(model);
+  double sum[2] = {0, 0}, weight[2] = {0, 0};
   for (const ContourCorrespondence& c : matches) {
-    sum += c.weight *
-           c.normal.dot(reader.info().camera.Project(posed.segment<3>(3 * c.vertex)) - c.pixel);
-    weight += c.weight;
+    const BodyPart part = parts[static_cast<std::size_t>(c.vertex)];
+    const int arm = part == BodyPart::kLeftArm || part == BodyPart::kRightArm;
+    sum[arm] +=
+        c.weight *
+        c.normal.dot(reader.info().camera.Project(posed.segment<3>(3 * c.vertex)) - c.pixel);
+    weight[arm] += c.weight;
   }
-  return {weight > 0 ? sum / weight : 0.0, matches.size(), filtered.size()};
+  const auto mean = [](double s, double w) { return w > 0 ? s / w : 0.0; };
+  return {mean(sum[0] + sum[1], weight[0] + weight[1]), mean(sum[1], weight[1]),
+          mean(sum[0], weight[0]), matches.size(), filtered.size()};
 }
 
 TEST(Tracker, OutlineMatchesExpectTheSensorsEdge) {
@@ -538,6 +547,18 @@ TEST(Tracker, OutlineMatchesExpectTheSensorsEdge) {
   // matches; 1127 filtered).
   EXPECT_LT(plain.mean_px, -0.5);
   EXPECT_LT(std::abs(predicted.mean_px), 0.3);
+}
+
+// The arms' extra edge offset moves their matches' targets alone, by that many pixels.
+TEST(Tracker, TheArmsExtraEdgeBleedMovesOnlyTheArmsTargets) {
+  const OutlineResidual plain = MeanOutlineResidual(1.2, 0.0);
+  const OutlineResidual arms = MeanOutlineResidual(1.2, 0.5);
+  std::printf(
+      "outline residual at the truth: arms %+.3f px, the rest %+.3f px (arms +0.5 px: %+.3f)\n",
+      plain.arms_px, plain.others_px, arms.arms_px);
+  EXPECT_EQ(arms.matches, plain.matches);
+  EXPECT_NEAR(arms.arms_px - plain.arms_px, 0.5, 1e-9);
+  EXPECT_NEAR(arms.others_px, plain.others_px, 1e-12);
 }
 
 TEST(Tracker, RejectsInvalidOptions) {
