@@ -317,7 +317,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     char text[256];
     std::snprintf(text, sizeof(text),
                   "the person reaches the top edge of the image in %d of %d frames: the top of "
-                  "the body is out of view, so the stature is not measured (step back from the "
+                  "the head may be out of view and the stature too short (step back from the "
                   "camera)",
                   result.frames_top_cut, count);
     result.warnings.emplace_back(text);
@@ -330,13 +330,12 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   return result;
 }
 
-bool ReachesTopEdge(const Image<std::uint8_t>& mask, int rows) {
-  for (int y = 0; y < std::min(rows, mask.height()); ++y) {
-    const std::uint8_t* row = mask.row(y);
-    for (int x = 0; x < mask.width(); ++x)
-      if (row[x] != 0) return true;
-  }
-  return false;
+bool ReachesTopEdge(const Image<std::uint8_t>& mask, double min_fraction) {
+  if (mask.height() == 0) return false;
+  const std::uint8_t* row = mask.row(0);
+  int set = 0;
+  for (int x = 0; x < mask.width(); ++x) set += row[x] != 0;
+  return set > 0 && set >= min_fraction * mask.width();
 }
 
 }  // namespace bodies

@@ -59,16 +59,19 @@ struct FitResult {
   Eigen::Vector3d floor_normal_in_camera{0, -1, 0};
   double floor_offset = 0;
   int frames_top_cut = 0;  // of the last pass (FitFrame::top_cut)
-  // What the user should know about the result's reliability (one sentence each): the body's
-  // top out of view in more than kTopCutWarningFraction of the frames.
+  // What the user should know about the result's reliability (one sentence each): the person
+  // cut by the image's top edge in more than kTopCutWarningFraction of the frames.
   std::vector<std::string> warnings;
 };
 
 inline constexpr double kTopCutWarningFraction = 0.05;
 
-// Whether any pixel of `mask` in its first `rows` rows is set: the person reaches the image's
-// top edge, so the top of their head (and their stature) is not seen.
-bool ReachesTopEdge(const Image<std::uint8_t>& mask, int rows = 2);
+// Whether at least `min_fraction` of the image's width in the top row of `mask` is set: the
+// person is cut by the image's top edge, so the top of their head (and their stature) is not
+// seen. A head whose top comes within a few pixels of the edge touches the first rows with a
+// pixel or two of edge bleed and noise (1 in 3 frames of the 209 cm subject at 2.85 m, head top
+// about 5 px below the edge); a cut head fills some 30 px of the row at 640 wide.
+bool ReachesTopEdge(const Image<std::uint8_t>& mask, double min_fraction = 0.02);
 
 struct FitSessionOptions {
   FitSettings settings;

@@ -48,13 +48,16 @@ TEST(FitSession, OnlyOutlineContourMatchesConstrainTheShape) {
   EXPECT_EQ(outline[1].vertex, 3);
 }
 
-TEST(FitSession, ReachesTopEdgeLooksAtTheFirstRowsOnly) {
-  Image<std::uint8_t> mask(8, 8, 0);
-  mask(3, 2) = 255;
+TEST(FitSession, ReachesTopEdgeNeedsAPartOfTheTopRow) {
+  Image<std::uint8_t> mask(100, 8, 0);
+  for (int x = 10; x < 30; ++x) mask(x, 1) = 255;  // below the top row
   EXPECT_FALSE(ReachesTopEdge(mask));
-  EXPECT_TRUE(ReachesTopEdge(mask, 3));
-  mask(7, 1) = 255;
-  EXPECT_TRUE(ReachesTopEdge(mask));
+  mask(50, 0) = 255;  // a pixel of bleed
+  EXPECT_FALSE(ReachesTopEdge(mask));
+  EXPECT_TRUE(ReachesTopEdge(mask, 0.01));
+  mask(51, 0) = 255;
+  EXPECT_TRUE(ReachesTopEdge(mask));  // 2 % of 100
+  EXPECT_FALSE(ReachesTopEdge(Image<std::uint8_t>(100, 8, 0), 0.0));
 }
 
 // Frames whose person reaches the image's top edge are counted, and warned about: a camera
