@@ -38,6 +38,17 @@ SimulatorOptions SmallOptions() {
   return o;
 }
 
+// SmallOptions, one frame of ideal depth alone (no RGB, no landmarks) of the mean subject.
+SimulatorOptions OneIdealFrameOptions() {
+  SimulatorOptions o = SmallOptions();
+  o.frames = 1;
+  o.rgb = false;
+  o.landmarks = false;
+  o.noise = false;
+  o.subject.kind = "mean";
+  return o;
+}
+
 std::string ReadBytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -128,12 +139,7 @@ TEST(Simulator, SameSeedSameBytesDifferentSeedDifferentNoise) {
 
 TEST(Simulator, OptionsSwitchOutputsOff) {
   const fs::path dir = FreshDir("off");
-  SimulatorOptions o = SmallOptions();
-  o.frames = 1;
-  o.rgb = false;
-  o.landmarks = false;
-  o.noise = false;
-  o.subject.kind = "mean";
+  SimulatorOptions o = OneIdealFrameOptions();
   SimulateSequence(DefaultBodyModel(), "default", o, dir.string());
   SequenceReader reader(dir.string());
   EXPECT_FALSE(reader.info().has_rgb());
@@ -164,12 +170,7 @@ std::pair<int, double> TopRowOfPerson(const SimulatorOptions& o, const std::stri
 
 // A subject too tall for the view steps back until the whole body is in it.
 TEST(Simulator, ATallSubjectStepsBackUntilTheHeadIsInView) {
-  SimulatorOptions o = SmallOptions();
-  o.frames = 1;
-  o.rgb = false;
-  o.landmarks = false;
-  o.noise = false;
-  o.subject.kind = "mean";
+  SimulatorOptions o = OneIdealFrameOptions();
   o.camera.fy *= 1.6;  // a narrower vertical field of view: the head leaves it at 2.3-2.7 m
   o.min_edge_margin_px = 0;
   const auto [cut_row, drawn] = TopRowOfPerson(o, "tall_cut");
