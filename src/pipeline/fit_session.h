@@ -33,8 +33,8 @@ struct FitFrame {
   TrackerSummary summary;
   bool used_for_shape = false;
   std::string reason;  // why the frame gave no modelling constraints ("" when used)
-  // The person mask reached the image's top edge (ReachesTopEdge): the top of the body was out
-  // of view.
+  // The person mask reached the image's top edge (ReachesTopEdge): the top of the head may
+  // have been out of view.
   bool top_cut = false;
 };
 
@@ -67,10 +67,11 @@ struct FitResult {
 inline constexpr double kTopCutWarningFraction = 0.05;
 
 // Whether at least `min_fraction` of the image's width in the top row of `mask` is set: the
-// person is cut by the image's top edge, so the top of their head (and their stature) is not
-// seen. A head whose top comes within a few pixels of the edge touches the first rows with a
-// pixel or two of edge bleed and noise (1 in 3 frames of the 209 cm subject at 2.85 m, head top
-// about 5 px below the edge); a cut head fills some 30 px of the row at 640 wide.
+// person is cut by the image's top edge, so the top of their head (and their stature) may not
+// be seen. A cut head fills some 30 px of the row at 640 wide; a pixel or two of edge bleed
+// does not count. A head whose top only reaches the edge still does: the 209 cm subject at
+// 2.84 m (eval_shape.sh seed 11_2, head top within about 2 px of the edge) is flagged in 24
+// of its first 60 frames.
 bool ReachesTopEdge(const Image<std::uint8_t>& mask, double min_fraction = 0.02);
 
 struct FitSessionOptions {

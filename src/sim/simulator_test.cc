@@ -164,7 +164,8 @@ std::pair<int, double> TopRowOfPerson(const SimulatorOptions& o, const std::stri
   reader.ReadDepth(0, depth);
   for (int y = 0; y < depth.height(); ++y)
     for (int x = 0; x < depth.width(); ++x)
-      if (depth(x, y) > 0 && std::abs(depth(x, y) * 0.001 - distance) < 0.6) return {y, distance};
+      if (depth(x, y) > 0 && std::abs(depth(x, y) * reader.info().depth_scale - distance) < 0.6)
+        return {y, distance};
   return {-1, distance};
 }
 
