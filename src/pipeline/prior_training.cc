@@ -30,16 +30,17 @@ bool IsBvh(const fs::path& path) {
   return extension == ".bvh";
 }
 
-// Every frame_stride-th frame of the clip from options.retarget.start_frame on: retargeting at
-// fps / stride puts output frame i exactly on clip frame start + i * stride (no interpolation).
+// Every frame_stride-th frame of the clip from its first retargeted frame on (past the CMU
+// T-pose and the converter's blend out of it): retargeting at fps / stride puts output frame i
+// exactly on clip frame start + i * stride (no interpolation).
 std::vector<Eigen::VectorXd> ClipPoses(const std::string& path, const BodyModel& model,
                                        const PriorTrainingOptions& options) {
   const BvhClip clip = ReadBvh(path);
-  const int usable = clip.num_frames() - options.retarget.start_frame;
-  if (usable < 1) {
+  if (options.retarget.start_frame >= clip.num_frames()) {
     ThrowInputError(path, "no frame after the first " +
                               std::to_string(options.retarget.start_frame) + " skipped");
   }
+  const int usable = clip.num_frames() - FirstRetargetedFrame(clip, options.retarget);
   const int frames = (usable - 1) / options.frame_stride + 1;
   Motion motion =
       RetargetBvh(clip, model, frames, clip.fps() / options.frame_stride, options.retarget);

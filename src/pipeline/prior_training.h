@@ -24,7 +24,7 @@ struct PriorTrainingOptions {
   // A clip that cannot be read or retargeted fails the training (false) or is skipped and listed
   // in PriorTrainingSummary::skipped (true).
   bool skip_bad_files = false;
-  BvhRetargetOptions retarget;   // start_frame 1 skips the CMU T-pose frame
+  BvhRetargetOptions retarget;   // skips the CMU T-pose frame and the blend out of it
   PosePriorTrainingOptions pca;  // variance fraction of the kept modes (the paper: 12 for 91 %)
 
   void Check() const;  // InputError for a stride below 1 or bad nested options

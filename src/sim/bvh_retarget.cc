@@ -68,6 +68,33 @@ struct BoneLink {
 
 void BvhRetargetOptions::Check() const {
   if (start_frame < 0) ThrowInputError("bvh options", "start_frame must be >= 0");
+  if (!(max_lead_in_rate_rad_s >= 0.0)) {
+    ThrowInputError("bvh options", "max_lead_in_rate_rad_s must be >= 0");
+  }
+}
+
+int FirstRetargetedFrame(const BvhClip& clip, const BvhRetargetOptions& options) {
+  options.Check();
+  if (options.start_frame >= clip.num_frames()) {
+    ThrowInputError(clip.source, "start frame " + std::to_string(options.start_frame) +
+                                     " is past the clip's " + std::to_string(clip.num_frames()) +
+                                     " frames");
+  }
+  if (options.max_lead_in_rate_rad_s <= 0.0) return options.start_frame;
+  const double max_step_rad = options.max_lead_in_rate_rad_s * clip.frame_time_s;
+  const int num_joints = static_cast<int>(clip.joints.size());
+  int frame = options.start_frame;
+  for (; frame + 1 < clip.num_frames(); ++frame) {
+    double step_rad = 0;
+    for (int j = 0; j < num_joints; ++j) {
+      if (clip.joints[j].end_site) continue;
+      const Eigen::Matrix3d change =
+          clip.LocalRotation(j, frame).transpose() * clip.LocalRotation(j, frame + 1);
+      step_rad = std::max(step_rad, Eigen::AngleAxisd(change).angle());
+    }
+    if (step_rad <= max_step_rad) break;
+  }
+  return frame;
 }
 
 const std::vector<std::pair<std::string, std::string>>& BvhBoneNameTable() {
@@ -121,14 +148,9 @@ const std::vector<std::pair<std::string, std::string>>& BvhBoneNameTable() {
 
 Motion RetargetBvh(const BvhClip& clip, const BodyModel& model, int frames, double fps,
                    const BvhRetargetOptions& options) {
-  options.Check();
   if (frames < 1) ThrowInputError(clip.source, "frame count must be at least 1");
   if (!(fps > 0.0 && std::isfinite(fps))) ThrowInputError(clip.source, "fps must be positive");
-  if (options.start_frame >= clip.num_frames()) {
-    ThrowInputError(clip.source, "start frame " + std::to_string(options.start_frame) +
-                                     " is past the clip's " + std::to_string(clip.num_frames()) +
-                                     " frames");
-  }
+  const int first_frame = FirstRetargetedFrame(clip, options);
   const Skeleton& skeleton = model.skeleton;
   const int num_bones = skeleton.size();
   std::vector<BoneLink> links(static_cast<std::size_t>(num_bones));
@@ -236,7 +258,7 @@ Motion RetargetBvh(const BvhClip& clip, const BodyModel& model, int frames, doub
   std::vector<Eigen::Vector3d> heads(static_cast<std::size_t>(num_bones));
   Eigen::Vector3d start_hips = Eigen::Vector3d::Zero();
   for (int i = 0; i < frames; ++i) {
-    const double position = options.start_frame + i / (fps * clip.frame_time_s);
+    const double position = first_frame + i / (fps * clip.frame_time_s);
     InterpolatedWorldPose(clip, position, rotations, positions);
     if (i == 0) start_hips = positions[hips];
     Eigen::VectorXd& pose = motion.poses[static_cast<std::size_t>(i)];

@@ -38,13 +38,14 @@ void ExpectDirectionsMatch(const std::string& path, const BodyModel& model, doub
   const Motion motion = RetargetBvh(clip, model, frames, fps, options);
   ASSERT_EQ(motion.num_frames(), frames);
   const int step = static_cast<int>(std::lround(clip.fps() / fps));
+  const int first = FirstRetargetedFrame(clip, options);
   Skinner skinner(model);
   std::vector<Eigen::Matrix3d> rotations;
   std::vector<Eigen::Vector3d> positions;
   *max_error_deg = 0;
   for (int i = 0; i < frames; ++i) {
     skinner.SetPose(motion.poses[i]);
-    clip.WorldPose(options.start_frame + step * i, rotations, positions);
+    clip.WorldPose(first + step * i, rotations, positions);
     for (const Segment& s : segments) {
       const Eigen::Vector3d ours = skinner.joint_position(model.skeleton.Find(s.child)) -
                                    skinner.joint_position(model.skeleton.Find(s.bone));
@@ -112,9 +113,10 @@ TEST(BvhRetarget, CmuClipKeepsFacingAndScalesTheTrajectory) {
   const Eigen::Vector3d end = skinner.joint_position(pelvis);
   std::vector<Eigen::Matrix3d> rotations;
   std::vector<Eigen::Vector3d> positions;
-  clip.WorldPose(options.start_frame, rotations, positions);
+  const int first = FirstRetargetedFrame(clip, options);
+  clip.WorldPose(first, rotations, positions);
   const Eigen::Vector3d clip_start = positions[clip.Find("hip")];
-  clip.WorldPose(options.start_frame + 4 * (frames - 1), rotations, positions);
+  clip.WorldPose(first + 4 * (frames - 1), rotations, positions);
   const Eigen::Vector3d clip_end = positions[clip.Find("hip")];
   // Our legs: 0.43 + 0.42 m; the clip's: 36.8 + 45.1 cm (README): the trajectory scales by that.
   const Eigen::Vector3d travel = end - start;
@@ -148,6 +150,64 @@ TEST(BvhRetarget, RejectsClipsWithoutMappableLegs) {
               std::string::npos)
         << e.what();
   }
+}
+
+// One joint whose X rotation ramps by 0.4 rad per frame at 120 Hz (48 rad/s) from frame 0 to 3,
+// as the CMU converter blends out of its T-pose, then creeps on, then jumps at frame 6.
+BvhClip LeadInClip() {
+  BvhClip clip;
+  clip.source = "ramp.bvh";
+  clip.joints.resize(1);
+  clip.joints[0].name = "hip";
+  clip.joints[0].channels = {BvhChannel::kXrotation, BvhChannel::kYrotation,
+                             BvhChannel::kZrotation};
+  clip.num_channels = 3;
+  clip.frame_time_s = 1.0 / 120.0;
+  const double angles[] = {0.0, 0.4, 0.8, 1.2, 1.21, 1.22, 2.0, 2.01};
+  clip.motion.setZero(8, 3);
+  for (int f = 0; f < 8; ++f) clip.motion(f, 0) = angles[f];
+  return clip;
+}
+
+TEST(BvhRetarget, TheLeadInFromTheTPoseIsSkipped) {
+  const BvhClip clip = LeadInClip();
+  BvhRetargetOptions options;
+  EXPECT_EQ(FirstRetargetedFrame(clip, options), 3);  // the ramp's end; the later jump stays
+  options.max_lead_in_rate_rad_s = 50.0;              // faster than the ramp: nothing skipped
+  EXPECT_EQ(FirstRetargetedFrame(clip, options), 1);
+  options.max_lead_in_rate_rad_s = 0.0;
+  EXPECT_EQ(FirstRetargetedFrame(clip, options), 1);
+  options.max_lead_in_rate_rad_s = 10.0;
+  options.start_frame = 4;
+  EXPECT_EQ(FirstRetargetedFrame(clip, options), 4);
+  options.start_frame = 8;
+  EXPECT_THROW(FirstRetargetedFrame(clip, options), InputError);
+  options.start_frame = 1;
+  options.max_lead_in_rate_rad_s = -1.0;
+  EXPECT_THROW(FirstRetargetedFrame(clip, options), InputError);
+}
+
+// The CMU clips turn the arms down from the T-pose in their frames 1-4: retargeted at 30 fps, the
+// hands moved 50 cm between the first two frames of 12_02. Past the lead-in they move as a walk
+// (its fastest joint: 7 cm per frame).
+TEST(BvhRetarget, ACmuClipStartsPastTheConvertersBlend) {
+  BODIES_REQUIRE_SHARED(path, "mocap/cmu/12_02.bvh");
+  const BvhClip clip = ReadBvh(path);
+  EXPECT_EQ(FirstRetargetedFrame(clip, {}), 5);
+  const BodyModel model = testing::MakeStickFigureModel();
+  const int hand = model.skeleton.Find("hand_l");
+  const auto first_step_m = [&](const BvhRetargetOptions& options) {
+    const Motion motion = RetargetBvh(clip, model, 2, 30.0, options);
+    Skinner skinner(model);
+    skinner.SetPose(motion.poses[0]);
+    const Eigen::Vector3d start = skinner.joint_position(hand);
+    skinner.SetPose(motion.poses[1]);
+    return (skinner.joint_position(hand) - start).norm();
+  };
+  BvhRetargetOptions blended;
+  blended.max_lead_in_rate_rad_s = 0.0;
+  EXPECT_GT(first_step_m(blended), 0.3);
+  EXPECT_LT(first_step_m({}), 0.1);  // a walking hand: 6 cm
 }
 
 }  // namespace
