@@ -330,13 +330,12 @@ TEST(BodiesCli, TrainPriorWritesAPriorFromAFewClips) {
   const std::string out = (dir / "prior.json").string();
   const CliRun run = RunBodies("train-prior --bvh " + (dir / "clips").string() + " --out " + out);
   ASSERT_EQ(run.status, 0) << run.err;
-  // (174 - 5 - 1) / 4 + 1 + (149 - 7 - 1) / 4 + 1 poses: from the first frame past each clip's
-  // blend out of the T-pose (5 and 7).
-  EXPECT_NE(run.out.find("trained on 79 poses from 2 clips"), std::string::npos) << run.out;
+  // (174 - 2) / 4 + 1 + (149 - 2) / 4 + 1 poses.
+  EXPECT_NE(run.out.find("trained on 81 poses from 2 clips"), std::string::npos) << run.out;
   std::ifstream in(out);
   const auto prior = nlohmann::json::parse(in);
   EXPECT_EQ(prior["format"], "bodies-pose-prior/1");
-  EXPECT_EQ(prior["training_poses"].get<int>(), 79);
+  EXPECT_EQ(prior["training_poses"].get<int>(), 81);
   EXPECT_GE(prior["explained_fraction"].get<double>(), 0.9);
   EXPECT_GE(prior["modes"].size(), 2u);
   EXPECT_FALSE(prior["bone_names"].empty());

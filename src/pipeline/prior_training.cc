@@ -30,9 +30,9 @@ bool IsBvh(const fs::path& path) {
   return extension == ".bvh";
 }
 
-// Every frame_stride-th frame of the clip from its first retargeted frame on (past the CMU
-// T-pose and the converter's blend out of it): retargeting at fps / stride puts output frame i
-// exactly on clip frame start + i * stride (no interpolation).
+// Every frame_stride-th frame of the clip from its first retargeted frame on (options.retarget):
+// retargeting at fps / stride puts output frame i exactly on clip frame start + i * stride (no
+// interpolation).
 std::vector<Eigen::VectorXd> ClipPoses(const std::string& path, const BodyModel& model,
                                        const PriorTrainingOptions& options) {
   const BvhClip clip = ReadBvh(path);

@@ -24,7 +24,16 @@ struct PriorTrainingOptions {
   // A clip that cannot be read or retargeted fails the training (false) or is skipped and listed
   // in PriorTrainingSummary::skipped (true).
   bool skip_bad_files = false;
-  BvhRetargetOptions retarget;   // skips the CMU T-pose frame and the blend out of it
+  // From frame 1 on, past the CMU T-pose of frame 0, but with the converter's blend out of it
+  // (FirstRetargetedFrame): the prior models poses, not motion, and the blend's are the clips'
+  // only arms raised sideways, as in the scanning turn. Depth-only frames lost over the 12 turns
+  // of scripts/eval_turns.sh with a prior trained on ../shared/mocap/cmu: 13 with them, 80
+  // without.
+  BvhRetargetOptions retarget = [] {
+    BvhRetargetOptions o;
+    o.max_lead_in_rate_rad_s = 0;
+    return o;
+  }();
   PosePriorTrainingOptions pca;  // variance fraction of the kept modes (the paper: 12 for 91 %)
 
   void Check() const;  // InputError for a stride below 1 or bad nested options

@@ -20,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Four short CMU clips of different kinds (walk, jog, jump and balance, jump): 1354 frames at
-// 120 Hz, 335 training poses at the default stride of 4.
+// 120 Hz, 339 training poses at the default stride of 4.
 const char* const kTrainingClips[] = {"02_01.bvh", "02_03.bvh", "02_04.bvh", "13_39.bvh"};
 // Held out: another subject's walk.
 const char* const kHeldOutClip = "07_01.bvh";
@@ -56,10 +56,9 @@ TEST(PriorTraining, CmuClipsGiveAFewModesThatExplainNinetyPercent) {
   EXPECT_TRUE(summary.skipped.empty());
   // Clips in sorted path order, the subfolder's after the top level's ("02_..." < "more/...").
   EXPECT_EQ(fs::path(summary.clips.back()).filename(), "13_39.bvh");
-  // (frames - 5 skipped - 1) / 4 + 1 per clip (the T-pose and the converter's blend out of it,
-  // FirstRetargetedFrame): 85 + 43 + 120 + 87.
-  EXPECT_EQ(summary.poses, 335);
-  EXPECT_EQ(prior.training_poses(), 335);
+  // (frames - 1 skipped - 1) / 4 + 1 per clip: 86 + 44 + 121 + 88.
+  EXPECT_EQ(summary.poses, 339);
+  EXPECT_EQ(prior.training_poses(), 339);
   EXPECT_EQ(prior.dimension(), DefaultModel().pose_size() - 6);
   EXPECT_GE(prior.num_modes(), 3);
   EXPECT_LE(prior.num_modes(), 30);
@@ -135,9 +134,8 @@ TEST(PriorTraining, StrideSubsamplesTheFrames) {
   const auto every = PosesFromBvhFolder(DefaultModel(), temp.path().string(), options);
   options.frame_stride = 4;
   const auto fourth = PosesFromBvhFolder(DefaultModel(), temp.path().string(), options);
-  // 174 frames, the T-pose frame 0 and the 4 frames of the blend out of it skipped.
-  ASSERT_EQ(every.size(), 169u);
-  ASSERT_EQ(fourth.size(), 43u);
+  ASSERT_EQ(every.size(), 173u);  // 174 frames, the T-pose frame 0 skipped
+  ASSERT_EQ(fourth.size(), 44u);
   for (std::size_t i = 0; i < fourth.size(); ++i)
     EXPECT_LT((fourth[i] - every[4 * i]).cwiseAbs().maxCoeff(), 1e-9) << i;
 }
@@ -198,7 +196,7 @@ TEST(PriorTraining, BadClipFailsNamingItOrIsSkippedOnRequest) {
   options.skip_bad_files = true;
   PriorTrainingSummary summary;
   const auto poses = PosesFromBvhFolder(DefaultModel(), temp.path().string(), options, &summary);
-  EXPECT_EQ(poses.size(), 43u);  // (174 - 5 - 1) / 4 + 1: from frame 5, past the T-pose's blend
+  EXPECT_EQ(poses.size(), 44u);
   ASSERT_EQ(summary.skipped.size(), 1u);
   EXPECT_EQ(summary.skipped[0].rfind(bad, 0), 0u) << summary.skipped[0];
   ASSERT_EQ(summary.clips.size(), 1u);

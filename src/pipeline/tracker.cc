@@ -90,6 +90,9 @@ void TrackerOptions::Check() const {
   for (const double a : recovery_arm_elevations_rad)
     require(std::isfinite(a) && std::abs(a) <= M_PI / 2,
             "recovery_arm_elevations_rad must be in [-pi/2, pi/2]");
+  for (const double a : first_frame_arm_elevations_rad)
+    require(std::isfinite(a) && std::abs(a) <= M_PI / 2,
+            "first_frame_arm_elevations_rad must be in [-pi/2, pi/2]");
   for (const double a : recovery_arm_forward_rad)
     require(std::isfinite(a) && std::abs(a) <= M_PI,
             "recovery_arm_forward_rad must be in [-pi, pi]");
@@ -681,35 +684,42 @@ Eigen::VectorXd Tracker::TurnedPose(const Eigen::VectorXd& pose, const Eigen::Ve
   return turned;
 }
 
-void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
-  num_arm_starts_ = 0;
+bool Tracker::SetArm(int side, const ArmStart& arm, Eigen::VectorXd& pose) const {
   const int upper = arm_bones_[side][0];
   const int fore = arm_bones_[side][1];
   const int upper_column = upper >= 0 ? PoseColumn(model_, upper) : -1;
-  if (upper_column < 0) return;
-  // Sized once: the starts are overwritten in place, no allocation per frame.
-  arm_starts_.resize(options_.recovery_arm_elevations_rad.size() +
-                     options_.recovery_arm_forward_rad.size());
-  const int fore_column = fore >= 0 ? PoseColumn(model_, fore) : -1;
+  if (upper_column < 0) return false;
   // The model's +X is the person's left, +Z forward (sim/motion.h).
   const double lateral = side == 0 ? 1.0 : -1.0;
   const Eigen::Vector3d rest = RestBoneDirection(model_, upper);
   const double rest_elevation = std::atan2(rest.y(), std::abs(rest.x()));
-  const auto add = [&](const Eigen::Matrix3d& relative) {
-    Eigen::VectorXd& start = arm_starts_[num_arm_starts_++];
+  const Eigen::Matrix3d relative =
+      arm.forward
+          ? SwingToward(rest, Eigen::Vector3d::UnitZ(), arm.angle_rad)
+          : Eigen::AngleAxisd(lateral * (arm.angle_rad - rest_elevation), Eigen::Vector3d::UnitZ())
+                .toRotationMatrix();
+  pose.segment<3>(upper_column) = EulerForRelativeRotation(model_, upper, relative);
+  const int fore_column = fore >= 0 ? PoseColumn(model_, fore) : -1;
+  if (fore_column >= 0) pose.segment<3>(fore_column).setZero();
+  for (const int bone : arm_roots_[side]) {
+    const int column = PoseColumn(model_, bone);
+    if (column >= 0) pose.segment<3>(column).setZero();
+  }
+  return true;
+}
+
+void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
+  num_arm_starts_ = 0;
+  // Sized once: the starts are overwritten in place, no allocation per frame.
+  arm_starts_.resize(options_.recovery_arm_elevations_rad.size() +
+                     options_.recovery_arm_forward_rad.size());
+  const auto add = [&](const ArmStart& arm) {
+    Eigen::VectorXd& start = arm_starts_[num_arm_starts_];
     start = pose;
-    start.segment<3>(upper_column) = EulerForRelativeRotation(model_, upper, relative);
-    if (fore_column >= 0) start.segment<3>(fore_column).setZero();
-    for (const int bone : arm_roots_[side]) {
-      const int column = PoseColumn(model_, bone);
-      if (column >= 0) start.segment<3>(column).setZero();
-    }
+    if (SetArm(side, arm, start)) ++num_arm_starts_;
   };
-  for (const double elevation : options_.recovery_arm_elevations_rad)
-    add(Eigen::AngleAxisd(lateral * (elevation - rest_elevation), Eigen::Vector3d::UnitZ())
-            .toRotationMatrix());
-  for (const double swing : options_.recovery_arm_forward_rad)
-    add(SwingToward(rest, Eigen::Vector3d::UnitZ(), swing));
+  for (const double elevation : options_.recovery_arm_elevations_rad) add({elevation, false});
+  for (const double swing : options_.recovery_arm_forward_rad) add({swing, true});
 }
 
 bool Tracker::ArmHeldByFeatures(int side) const {
@@ -921,6 +931,24 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
         summary_.total_ms = total_ms;
       } else {
         KeepAttempt(first, total_ms, pose);
+      }
+    }
+    // ... and from that root with both arms hanging at each of these elevations: the rest
+    // pose's arms are half raised, and a person standing at ease holds them down.
+    for (const double elevation : options_.first_frame_arm_elevations_rad) {
+      Eigen::VectorXd start = pose;
+      start.tail(start.size() - 6).setZero();
+      if (!SetArm(0, {elevation, false}, start) || !SetArm(1, {elevation, false}, start)) break;
+      const TrackerSummary kept = summary_;
+      SaveAttempt(best_attempt_);
+      const Eigen::VectorXd again = TrackFrame(depth, depth_scale, camera, features, start,
+                                               /*with_smoothness=*/false, source);
+      const double total_ms = kept.total_ms + summary_.total_ms;
+      if (summary_.discrepancy_m < kept.discrepancy_m) {
+        pose = again;
+        summary_.total_ms = total_ms;
+      } else {
+        KeepAttempt(kept, total_ms, pose);
       }
     }
   } else {

@@ -232,6 +232,13 @@ struct TrackerOptions {
   // turns started lost (first-frame joint error 5.3 / 18.6 / 5.3 cm on the default turn 11 /
   // MakeHuman turn 11 / turn 7; 3.8 / 4.9 / 1.7 cm retracked).
   bool first_frame_rest_retrack = true;
+  // ... and once more from that root for each of these elevations (above horizontal, in the
+  // frontal plane) of both upper arms, the other joints at rest, keeping the best again: the rest
+  // pose's arms are half raised, and a person standing at ease lets them hang. The CMU walk 12_02
+  // (eval_tracking.sh, depth only) started with the hands 16-38 cm off and a first-frame joint
+  // error of 5.9 / 10.2 cm (default / MakeHuman, neutral prior); from arms hanging at 80 degrees
+  // below horizontal, 4.0 / 4.3 cm with the hands within 5 cm. Empty: no such start.
+  std::vector<double> first_frame_arm_elevations_rad = {-1.396};
   // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
   // match d pixels away and a surface match d metres from its plane, so that a few far matches
   // (a limb matched to the wrong edge) cannot outweigh the prior and the rest of the body.
@@ -514,6 +521,15 @@ class Tracker {
   // The recovery's arm hypotheses of one side (ArmHypotheses), and arm_bones_ (upper arm,
   // forearm) per side, -1 when the model lacks them.
   void ArmHypotheses(const Eigen::VectorXd& pose, int side);
+  // An upper arm direction: angle_rad above horizontal in the body's frontal plane, or (forward)
+  // swung that far forward from its rest direction.
+  struct ArmStart {
+    double angle_rad = 0;
+    bool forward = false;
+  };
+  // Sets arm `side` of `pose` to `arm`, the forearm straight and the bones between the upper arm
+  // and the spine at rest; false (pose unchanged) when the model lacks the arm.
+  bool SetArm(int side, const ArmStart& arm, Eigen::VectorXd& pose) const;
   // Tracks the best arm hypothesis of each side from `pose` (the frame's best so far, whose
   // attempt is in best_attempt_) and keeps it in pose / best_summary / best_attempt_ when it
   // wins on a common mask; true when one did. extra_ms accumulates the tracking time. Leaves

@@ -19,6 +19,7 @@
 #include "pipeline/session.h"
 #include "sim/motion.h"
 #include "sim/simulator.h"
+#include "testing/shared_data.h"
 
 namespace bodies {
 namespace {
@@ -413,14 +414,12 @@ TEST(Tracker, AHiddenArmThatTheLandmarksPlaceIsNotMirrored) {
   EXPECT_LE(lost_placed, lost_mirrored);
 }
 
-// The first frame of a depth-only turn (seed 11: the arms at rest), tracked from the standing
-// blob, with and without the second solve from the found root with the joints at rest.
-double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
+// The mean joint error (metres) of the first frame of a depth-only sequence, tracked from the
+// standing blob with `options`, and its summary.
+double FirstFrameError(const std::string& folder, const TrackerOptions& options,
+                       TrackerSummary* summary) {
   const BodyModel& model = DefaultBodyModel();
-  static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
   SequenceReader reader(folder);
-  TrackerOptions options;
-  options.first_frame_rest_retrack = rest_retrack;
   Tracker tracker(model, ShapeFromGroundTruth(model, folder), options);
   Image<std::uint16_t> depth;
   reader.ReadDepth(0, depth);
@@ -429,11 +428,17 @@ double FirstFrameError(bool rest_retrack, TrackerSummary* summary) {
   return FrameJointError(tracker, 0, folder);
 }
 
+// The first frame of a depth-only turn (seed 11: the arms at rest), with and without the second
+// solve from the found root with the joints at rest (and no start with the arms hanging).
 TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
+  static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
+  TrackerOptions options;
+  options.first_frame_arm_elevations_rad.clear();
   TrackerSummary with;
-  const double retracked = FirstFrameError(true, &with);
+  const double retracked = FirstFrameError(folder, options, &with);
+  options.first_frame_rest_retrack = false;
   TrackerSummary without;
-  const double once = FirstFrameError(false, &without);
+  const double once = FirstFrameError(folder, options, &without);
   std::printf(
       "first frame: %.1f mm retracked from rest (discrepancy %.1f mm), %.1f mm once "
       "(%.1f mm)\n",
@@ -441,6 +446,31 @@ TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
   EXPECT_LE(with.discrepancy_m, without.discrepancy_m);
   EXPECT_LT(retracked, once - 0.01);
   EXPECT_LT(retracked, 0.05);
+}
+
+// The CMU walk 12_02 (eval_tracking.sh's clip) starts with the arms hanging: from the rest
+// pose's half-raised arms the first frame ended with the hands 16-38 cm off, depth only.
+TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
+  BODIES_REQUIRE_SHARED(clip, "mocap/cmu/12_02.bvh");
+  SimulatorOptions o;
+  o.seed = 7;
+  o.frames = 1;
+  o.motion = "bvh:" + clip;
+  o.rgb = false;
+  static const std::string folder = Simulated("at_ease", o);
+  TrackerOptions options;
+  TrackerSummary hanging;
+  const double with = FirstFrameError(folder, options, &hanging);
+  options.first_frame_arm_elevations_rad.clear();
+  TrackerSummary rest;
+  const double without = FirstFrameError(folder, options, &rest);
+  std::printf(
+      "first frame at ease: %.1f mm from hanging arms (discrepancy %.1f mm), %.1f mm "
+      "without (%.1f mm)\n",
+      1000 * with, 1000 * hanging.discrepancy_m, 1000 * without, 1000 * rest.discrepancy_m);
+  EXPECT_LE(hanging.discrepancy_m, rest.discrepancy_m);
+  EXPECT_LT(with, without - 0.01);  // 40.4 mm against 59.3 (the legs mid-stride remain)
+  EXPECT_LT(with, 0.05);            // not lost
 }
 
 // Mean signed contour residual m^T (pi(v) - u) (pixels) of the matches found at the TRUE pose of
@@ -565,6 +595,9 @@ TEST(Tracker, RejectsInvalidOptions) {
   TrackerOptions options;
   options.max_surface_distance_m = 0;
   EXPECT_THROW(options.Check(), InputError);
+  TrackerOptions arms;
+  arms.first_frame_arm_elevations_rad = {-2.0};  // below straight down
+  EXPECT_THROW(arms.Check(), InputError);
 }
 
 }  // namespace
