@@ -182,11 +182,13 @@ struct TrackerOptions {
   // charged for its own motion too). In a side view both arms raised end-on to the camera and
   // both arms hanging explain the depth about equally well, so that without it a rest-pose
   // hypothesis that drops both hands 0.9 m within a frame won by 1-2 mm. Depth-only frames lost
-  // over the 12 turns of mirror_hidden_arm, trained CMU prior: 48 without, 13 at 0.02 (neutral
-  // prior: 1 either way). Charged for every joint's motion it was the same on the turns, but a
-  // foot lost in the CMU clip 12_02 (depth only, trained prior) was never found again (mean
-  // joint error 0.80 -> 2.20 cm), and the default turn 7 with landmarks lost 5 frames.
-  double recovery_motion_penalty = 0.02;
+  // over the 12 turns of mirror_hidden_arm, trained CMU prior: 48 without, 13 at 0.02, 7 at 0.05
+  // (neutral prior: 1 at each; at 0.02 the default turn 11's frame 228 still dropped both hands
+  // 75 cm, by 1.3 mm of discrepancy against a penalty of 3.7 mm). Charged for every joint's
+  // motion it was the same on the turns, but a foot lost in the CMU clip 12_02 (depth only,
+  // trained prior) was never found again (mean joint error 0.80 -> 2.20 cm), and the default
+  // turn 7 with landmarks lost 5 frames.
+  double recovery_motion_penalty = 0.05;
   // Recovery of a lost arm (one hanging in front of the torso while the person holds it up, or
   // hidden behind the body where nothing pulls it out): from the best hypothesis, each upper arm
   // in turn is set to these elevations above horizontal in the body's frontal plane and to these
