@@ -57,6 +57,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"tracker", "max_unrecovered_frames", &t.max_unrecovered_frames},
       {"tracker", "arm_check_interval", &t.arm_check_interval},
       {"tracker", "first_frame_rest_retrack", &t.first_frame_rest_retrack},
+      {"tracker", "start_on_floor", &t.start_on_floor},
       {"tracker", "contour_rim_offset", &t.contour_rim_offset},
       {"tracker", "outline_closing_px", &t.outline_closing_px},
       {"tracker", "outline_edge_bleed_px", &t.outline_edge_bleed_px},

@@ -230,8 +230,8 @@ void Tracker::Preprocess(const Image<std::uint16_t>& depth, double depth_scale,
 
 Eigen::VectorXd Tracker::InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
                                      const PinholeCamera& camera,
-                                     const FeatureObservations* features,
-                                     const std::string& source) {
+                                     const FeatureObservations* features, const std::string& source,
+                                     bool on_floor) {
   Preprocess(depth, depth_scale, camera, source);
   const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
   const Eigen::Vector3d up =
@@ -283,6 +283,18 @@ Eigen::VectorXd Tracker::InitialPose(const Image<std::uint16_t>& depth, double d
   for (int i = 0; i < model_.num_vertices(); ++i) model_centroid += posed_.segment<3>(3 * i);
   model_centroid /= model_.num_vertices();
   pose.head<3>() = centroid - model_centroid;
+  // A person stands on the floor: the rest pose's soles go there. The mask's centroid is high,
+  // as segmentation cuts the floor's noise band, and the feet, out of it, and in the solve only
+  // the head's outline holds the body's height (the soles' outline is not matched, see
+  // floor_contour_margin_m).
+  if (floor && options_.start_on_floor && on_floor) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < model_.num_vertices(); ++i) {
+      const Eigen::Vector3d p = posed_.segment<3>(3 * i) + pose.head<3>();
+      lowest = std::min(lowest, static_cast<double>(floor_.HeightOf(p.cast<float>())));
+    }
+    pose.head<3>() -= lowest * up;
+  }
   return pose;
 }
 
@@ -907,47 +919,72 @@ void Tracker::KeepAttempt(const TrackerSummary& summary, double total_ms,
   }
 }
 
+Eigen::VectorXd Tracker::TrackFirstFrame(const Image<std::uint16_t>& depth, double depth_scale,
+                                         const PinholeCamera& camera,
+                                         const FeatureObservations* features,
+                                         const std::string& source, Eigen::VectorXd pose) {
+  pose = TrackFrame(depth, depth_scale, camera, features, pose, /*with_smoothness=*/false, source);
+  // The first solve moves the root from the blob's centroid (tens of centimetres) and bends
+  // the limbs on the way; tracked again from the root it found with the joints at rest, the
+  // better of the two (depth discrepancy) is kept.
+  if (options_.first_frame_rest_retrack) {
+    const TrackerSummary first = summary_;
+    SaveAttempt(best_attempt_);
+    Eigen::VectorXd rest = pose;
+    rest.tail(rest.size() - 6).setZero();
+    const Eigen::VectorXd again =
+        TrackFrame(depth, depth_scale, camera, features, rest, /*with_smoothness=*/false, source);
+    const double total_ms = first.total_ms + summary_.total_ms;
+    if (summary_.discrepancy_m < first.discrepancy_m) {
+      pose = again;
+      summary_.total_ms = total_ms;
+    } else {
+      KeepAttempt(first, total_ms, pose);
+    }
+  }
+  // ... and from that root with both arms hanging at each of these elevations: the rest
+  // pose's arms are half raised, and a person standing at ease holds them down.
+  for (const double elevation : options_.first_frame_arm_elevations_rad) {
+    Eigen::VectorXd start = pose;
+    start.tail(start.size() - 6).setZero();
+    if (!SetArm(0, {elevation, false}, start) || !SetArm(1, {elevation, false}, start)) break;
+    const TrackerSummary kept = summary_;
+    SaveAttempt(best_attempt_);
+    const Eigen::VectorXd again = TrackFrame(depth, depth_scale, camera, features, start,
+                                             /*with_smoothness=*/false, source);
+    const double total_ms = kept.total_ms + summary_.total_ms;
+    if (summary_.discrepancy_m < kept.discrepancy_m) {
+      pose = again;
+      summary_.total_ms = total_ms;
+    } else {
+      KeepAttempt(kept, total_ms, pose);
+    }
+  }
+  return pose;
+}
+
 Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double depth_scale,
                                    const PinholeCamera& camera, const FeatureObservations* features,
                                    const std::string& source) {
   Eigen::VectorXd pose;
   if (history_ == 0) {
-    pose = InitialPose(depth, depth_scale, camera, features, source);
-    pose =
-        TrackFrame(depth, depth_scale, camera, features, pose, /*with_smoothness=*/false, source);
-    // The first solve moves the root from the blob's centroid (tens of centimetres) and bends
-    // the limbs on the way; tracked again from the root it found with the joints at rest, the
-    // better of the two (depth discrepancy) is kept.
-    if (options_.first_frame_rest_retrack) {
-      const TrackerSummary first = summary_;
-      SaveAttempt(best_attempt_);
-      Eigen::VectorXd rest = pose;
-      rest.tail(rest.size() - 6).setZero();
-      const Eigen::VectorXd again =
-          TrackFrame(depth, depth_scale, camera, features, rest, /*with_smoothness=*/false, source);
-      const double total_ms = first.total_ms + summary_.total_ms;
-      if (summary_.discrepancy_m < first.discrepancy_m) {
-        pose = again;
-        summary_.total_ms = total_ms;
-      } else {
-        KeepAttempt(first, total_ms, pose);
-      }
-    }
-    // ... and from that root with both arms hanging at each of these elevations: the rest
-    // pose's arms are half raised, and a person standing at ease holds them down.
-    for (const double elevation : options_.first_frame_arm_elevations_rad) {
-      Eigen::VectorXd start = pose;
-      start.tail(start.size() - 6).setZero();
-      if (!SetArm(0, {elevation, false}, start) || !SetArm(1, {elevation, false}, start)) break;
+    pose = TrackFirstFrame(depth, depth_scale, camera, features, source,
+                           InitialPose(depth, depth_scale, camera, features, source));
+    // The soles on the floor are the better start for a person standing still, not always for
+    // one in mid-stride: the start from the blob's centroid alone is tracked too, and the better
+    // by depth discrepancy kept.
+    if (options_.start_on_floor && floor_.found() && !features) {
       const TrackerSummary kept = summary_;
-      SaveAttempt(best_attempt_);
-      const Eigen::VectorXd again = TrackFrame(depth, depth_scale, camera, features, start,
-                                               /*with_smoothness=*/false, source);
+      SaveAttempt(first_frame_attempt_);
+      const Eigen::VectorXd again = TrackFirstFrame(
+          depth, depth_scale, camera, features, source,
+          InitialPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
       const double total_ms = kept.total_ms + summary_.total_ms;
       if (summary_.discrepancy_m < kept.discrepancy_m) {
         pose = again;
         summary_.total_ms = total_ms;
       } else {
+        best_attempt_ = first_frame_attempt_;
         KeepAttempt(kept, total_ms, pose);
       }
     }

@@ -108,6 +108,10 @@ struct TrackerOptions {
   double min_overlap = 0.45;
   // Seedless start: the visible surface is in front of the body's centre by about this much.
   double surface_to_centre_depth_m = 0.1;
+  // ... and its rest pose's soles on the floor plane, when there is one. First-frame joint error
+  // of the 12 depth-only turns of scripts/eval_turns.sh: 0.25-2.8 cm (MakeHuman turn 11: 0.42),
+  // against 0.61-4.47 cm from the centroid alone (the body 4-5 cm high).
+  bool start_on_floor = true;
   // TrackNext's constant-velocity prediction: a frame starts from the previous pose plus this
   // fraction of the root's last frame-to-frame change (a person turning in place moves ~1 degree
   // per frame; starting from the previous pose, the smoothness term holds the solve back and the
@@ -239,7 +243,8 @@ struct TrackerOptions {
   // pose's arms are half raised, and a person standing at ease lets them hang. The CMU walk 12_02
   // (eval_tracking.sh, depth only) started with the hands 16-38 cm off and a first-frame joint
   // error of 5.9 / 10.2 cm (default / MakeHuman, neutral prior); from arms hanging at 80 degrees
-  // below horizontal, 4.0 / 4.3 cm with the hands within 5 cm. Empty: no such start.
+  // below horizontal, 4.0 / 4.3 cm with the hands within 5 cm (2.0 / 3.3 cm with
+  // start_on_floor). Empty: no such start.
   std::vector<double> first_frame_arm_elevations_rad = {-1.396};
   // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
   // match d pixels away and a surface match d metres from its plane, so that a few far matches
@@ -319,9 +324,10 @@ class Tracker {
   // features), its torso landmark on the observed torso (or its centre behind the seedless
   // person blob's centroid). Throws InputError naming `source` when there is no person to start
   // from.
+  // on_floor = false: not on the floor whatever start_on_floor says.
   Eigen::VectorXd InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
                               const PinholeCamera& camera, const FeatureObservations* features,
-                              const std::string& source = "depth image");
+                              const std::string& source = "depth image", bool on_floor = true);
 
   // The pose of this frame. features: in model.landmarks order, or null. previous_pose: the
   // previous frame's pose (or InitialPose); with_smoothness: apply Eq. (8) towards it.
@@ -480,6 +486,13 @@ class Tracker {
   // of every attempt) become the frame's, the skinner and the render go back to `pose`.
   void KeepAttempt(const TrackerSummary& summary, double total_ms, const Eigen::VectorXd& pose);
   Attempt best_attempt_;
+  Attempt first_frame_attempt_;  // TrackNext's first frame: the best start's
+  // The first frame tracked from `pose` (InitialPose), again from the root it found with the
+  // joints at rest (first_frame_rest_retrack) and with the arms hanging
+  // (first_frame_arm_elevations_rad); the best by depth discrepancy is returned, its data kept.
+  Eigen::VectorXd TrackFirstFrame(const Image<std::uint16_t>& depth, double depth_scale,
+                                  const PinholeCamera& camera, const FeatureObservations* features,
+                                  const std::string& source, Eigen::VectorXd pose);
   // Hypotheses are compared on one person mask, the union of the masks their own tracking
   // segmented: each attempt segments from its own pose, and a raised arm is a depth region of
   // its own, so a pose that lost the arm leaves the arm's data out of its mask as well and is not

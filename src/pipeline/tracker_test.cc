@@ -448,6 +448,52 @@ TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
   EXPECT_LT(retracked, 0.05);
 }
 
+// A depth-only start puts the rest pose's soles on the floor. From the person mask's centroid
+// alone it starts high (the floor's noise band cuts the feet out of the mask), here by 12 mm, and
+// nothing but the head's outline pulls it down: the default turn 11's first frame was tracked
+// 4-5 cm high.
+TEST(Tracker, StartsWithTheSolesOnTheFloor) {
+  static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
+  const BodyModel& model = DefaultBodyModel();
+  SequenceReader reader(folder);
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(0, depth);
+  const Eigen::VectorXd shape = ShapeFromGroundTruth(model, folder);
+  const auto lowest_above_floor = [&](bool on_floor) {
+    TrackerOptions options;
+    options.start_on_floor = on_floor;
+    Tracker tracker(model, shape, options);
+    const Eigen::VectorXd pose =
+        tracker.InitialPose(depth, reader.info().depth_scale, reader.info().camera, nullptr);
+    EXPECT_TRUE(tracker.floor().found());
+    Skinner skinner(model);
+    skinner.SetShape(shape);
+    skinner.SetPose(pose);
+    Eigen::VectorXd posed;
+    skinner.PoseVertices(posed);
+    double lowest = 1e9;
+    for (int i = 0; i < model.num_vertices(); ++i)
+      lowest = std::min(
+          lowest,
+          static_cast<double>(tracker.floor().HeightOf(posed.segment<3>(3 * i).cast<float>())));
+    return lowest;
+  };
+  const double on_floor = lowest_above_floor(true);
+  const double from_centroid = lowest_above_floor(false);
+  std::printf("start: soles %.1f mm above the floor, %.1f mm from the centroid alone\n",
+              1000 * on_floor, 1000 * from_centroid);
+  EXPECT_NEAR(on_floor, 0.0, 1e-4);
+  EXPECT_GT(from_centroid, 0.01);
+  TrackerOptions options;
+  TrackerSummary summary;
+  const double with = FirstFrameError(folder, options, &summary);
+  options.start_on_floor = false;
+  const double without = FirstFrameError(folder, options, &summary);
+  std::printf("first frame: %.1f mm started on the floor, %.1f mm without\n", 1000 * with,
+              1000 * without);
+  EXPECT_LT(with, without);  // 28.0 mm against 38.4
+}
+
 // The CMU walk 12_02 (eval_tracking.sh's clip) starts with the arms hanging: from the rest
 // pose's half-raised arms the first frame ended with the hands 16-38 cm off, depth only.
 TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
@@ -469,7 +515,7 @@ TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
       "without (%.1f mm)\n",
       1000 * with, 1000 * hanging.discrepancy_m, 1000 * without, 1000 * rest.discrepancy_m);
   EXPECT_LE(hanging.discrepancy_m, rest.discrepancy_m);
-  EXPECT_LT(with, without - 0.01);  // 40.4 mm against 59.3 (the legs mid-stride remain)
+  EXPECT_LT(with, without - 0.01);  // 20.2 mm against 60.0
   EXPECT_LT(with, 0.05);            // not lost
 }
 
