@@ -919,28 +919,37 @@ void Tracker::KeepAttempt(const TrackerSummary& summary, double total_ms,
   }
 }
 
+template <typename Track>
+void Tracker::KeepTheBetter(Attempt& saved, Eigen::VectorXd& pose, Track&& track) {
+  const TrackerSummary kept = summary_;
+  SaveAttempt(saved);
+  const Eigen::VectorXd again = track();
+  const double total_ms = kept.total_ms + summary_.total_ms;
+  if (summary_.discrepancy_m < kept.discrepancy_m) {
+    pose = again;
+    summary_.total_ms = total_ms;
+  } else {
+    if (&saved != &best_attempt_) best_attempt_ = saved;
+    KeepAttempt(kept, total_ms, pose);
+  }
+}
+
 Eigen::VectorXd Tracker::TrackFirstFrame(const Image<std::uint16_t>& depth, double depth_scale,
                                          const PinholeCamera& camera,
                                          const FeatureObservations* features,
                                          const std::string& source, Eigen::VectorXd pose) {
-  pose = TrackFrame(depth, depth_scale, camera, features, pose, /*with_smoothness=*/false, source);
+  const auto track_from = [&](const Eigen::VectorXd& start) {
+    return TrackFrame(depth, depth_scale, camera, features, start, /*with_smoothness=*/false,
+                      source);
+  };
+  pose = track_from(pose);
   // The first solve moves the root from the blob's centroid (tens of centimetres) and bends
   // the limbs on the way; tracked again from the root it found with the joints at rest, the
   // better of the two (depth discrepancy) is kept.
   if (options_.first_frame_rest_retrack) {
-    const TrackerSummary first = summary_;
-    SaveAttempt(best_attempt_);
     Eigen::VectorXd rest = pose;
     rest.tail(rest.size() - 6).setZero();
-    const Eigen::VectorXd again =
-        TrackFrame(depth, depth_scale, camera, features, rest, /*with_smoothness=*/false, source);
-    const double total_ms = first.total_ms + summary_.total_ms;
-    if (summary_.discrepancy_m < first.discrepancy_m) {
-      pose = again;
-      summary_.total_ms = total_ms;
-    } else {
-      KeepAttempt(first, total_ms, pose);
-    }
+    KeepTheBetter(best_attempt_, pose, [&] { return track_from(rest); });
   }
   // ... and from that root with both arms hanging at each of these elevations: the rest
   // pose's arms are half raised, and a person standing at ease holds them down.
@@ -948,17 +957,7 @@ Eigen::VectorXd Tracker::TrackFirstFrame(const Image<std::uint16_t>& depth, doub
     Eigen::VectorXd start = pose;
     start.tail(start.size() - 6).setZero();
     if (!SetArm(0, {elevation, false}, start) || !SetArm(1, {elevation, false}, start)) break;
-    const TrackerSummary kept = summary_;
-    SaveAttempt(best_attempt_);
-    const Eigen::VectorXd again = TrackFrame(depth, depth_scale, camera, features, start,
-                                             /*with_smoothness=*/false, source);
-    const double total_ms = kept.total_ms + summary_.total_ms;
-    if (summary_.discrepancy_m < kept.discrepancy_m) {
-      pose = again;
-      summary_.total_ms = total_ms;
-    } else {
-      KeepAttempt(kept, total_ms, pose);
-    }
+    KeepTheBetter(best_attempt_, pose, [&] { return track_from(start); });
   }
   return pose;
 }
@@ -972,21 +971,13 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
                            InitialPose(depth, depth_scale, camera, features, source));
     // The soles on the floor are the better start for a person standing still, not always for
     // one in mid-stride: the start from the blob's centroid alone is tracked too, and the better
-    // by depth discrepancy kept.
+    // by depth discrepancy kept (TrackFirstFrame's own choices use best_attempt_).
     if (options_.start_on_floor && floor_.found() && !features) {
-      const TrackerSummary kept = summary_;
-      SaveAttempt(first_frame_attempt_);
-      const Eigen::VectorXd again = TrackFirstFrame(
-          depth, depth_scale, camera, features, source,
-          InitialPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
-      const double total_ms = kept.total_ms + summary_.total_ms;
-      if (summary_.discrepancy_m < kept.discrepancy_m) {
-        pose = again;
-        summary_.total_ms = total_ms;
-      } else {
-        best_attempt_ = first_frame_attempt_;
-        KeepAttempt(kept, total_ms, pose);
-      }
+      KeepTheBetter(first_frame_attempt_, pose, [&] {
+        return TrackFirstFrame(
+            depth, depth_scale, camera, features, source,
+            InitialPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
+      });
     }
   } else {
     Eigen::VectorXd predicted = previous_;

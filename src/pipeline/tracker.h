@@ -487,6 +487,11 @@ class Tracker {
   void KeepAttempt(const TrackerSummary& summary, double total_ms, const Eigen::VectorXd& pose);
   Attempt best_attempt_;
   Attempt first_frame_attempt_;  // TrackNext's first frame: the best start's
+  // `pose` is the frame's best so far (summary_, and the frame's buffers, which go to `saved`):
+  // the frame tracked again by track() replaces it when its depth discrepancy is lower, else
+  // `pose` and its buffers are restored. The frame's time is the sum of both.
+  template <typename Track>
+  void KeepTheBetter(Attempt& saved, Eigen::VectorXd& pose, Track&& track);
   // The first frame tracked from `pose` (InitialPose), again from the root it found with the
   // joints at rest (first_frame_rest_retrack) and with the arms hanging
   // (first_frame_arm_elevations_rad); the best by depth discrepancy is returned, its data kept.

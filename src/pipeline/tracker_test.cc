@@ -428,24 +428,37 @@ double FirstFrameError(const std::string& folder, const TrackerOptions& options,
   return FrameJointError(tracker, 0, folder);
 }
 
+// The first frame tracked with `options`, and with `switch_off` applied to them.
+struct FirstFrames {
+  double with = 0, without = 0;  // joint error, m
+  TrackerSummary with_summary, without_summary;
+};
+template <typename SwitchOff>
+FirstFrames FirstFrameWithAndWithout(const std::string& folder, TrackerOptions options,
+                                     SwitchOff switch_off) {
+  FirstFrames f;
+  f.with = FirstFrameError(folder, options, &f.with_summary);
+  switch_off(options);
+  f.without = FirstFrameError(folder, options, &f.without_summary);
+  return f;
+}
+
 // The first frame of a depth-only turn (seed 11: the arms at rest), with and without the second
 // solve from the found root with the joints at rest (and no start with the arms hanging).
 TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
   static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
   TrackerOptions options;
   options.first_frame_arm_elevations_rad.clear();
-  TrackerSummary with;
-  const double retracked = FirstFrameError(folder, options, &with);
-  options.first_frame_rest_retrack = false;
-  TrackerSummary without;
-  const double once = FirstFrameError(folder, options, &without);
+  const FirstFrames f = FirstFrameWithAndWithout(
+      folder, options, [](TrackerOptions& o) { o.first_frame_rest_retrack = false; });
   std::printf(
       "first frame: %.1f mm retracked from rest (discrepancy %.1f mm), %.1f mm once "
       "(%.1f mm)\n",
-      1000 * retracked, 1000 * with.discrepancy_m, 1000 * once, 1000 * without.discrepancy_m);
-  EXPECT_LE(with.discrepancy_m, without.discrepancy_m);
-  EXPECT_LT(retracked, once - 0.01);
-  EXPECT_LT(retracked, 0.05);
+      1000 * f.with, 1000 * f.with_summary.discrepancy_m, 1000 * f.without,
+      1000 * f.without_summary.discrepancy_m);
+  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
+  EXPECT_LT(f.with, f.without - 0.01);
+  EXPECT_LT(f.with, 0.05);
 }
 
 // A depth-only start puts the rest pose's soles on the floor. From the person mask's centroid
@@ -484,14 +497,11 @@ TEST(Tracker, StartsWithTheSolesOnTheFloor) {
               1000 * on_floor, 1000 * from_centroid);
   EXPECT_NEAR(on_floor, 0.0, 1e-4);
   EXPECT_GT(from_centroid, 0.01);
-  TrackerOptions options;
-  TrackerSummary summary;
-  const double with = FirstFrameError(folder, options, &summary);
-  options.start_on_floor = false;
-  const double without = FirstFrameError(folder, options, &summary);
-  std::printf("first frame: %.1f mm started on the floor, %.1f mm without\n", 1000 * with,
-              1000 * without);
-  EXPECT_LT(with, without);  // 28.0 mm against 38.4
+  const FirstFrames f = FirstFrameWithAndWithout(
+      folder, TrackerOptions{}, [](TrackerOptions& o) { o.start_on_floor = false; });
+  std::printf("first frame: %.1f mm started on the floor, %.1f mm without\n", 1000 * f.with,
+              1000 * f.without);
+  EXPECT_LT(f.with, f.without);  // 28.0 mm against 38.4
 }
 
 // The CMU walk 12_02 (eval_tracking.sh's clip) starts with the arms hanging: from the rest
@@ -504,19 +514,17 @@ TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
   o.motion = "bvh:" + clip;
   o.rgb = false;
   static const std::string folder = Simulated("at_ease", o);
-  TrackerOptions options;
-  TrackerSummary hanging;
-  const double with = FirstFrameError(folder, options, &hanging);
-  options.first_frame_arm_elevations_rad.clear();
-  TrackerSummary rest;
-  const double without = FirstFrameError(folder, options, &rest);
+  const FirstFrames f = FirstFrameWithAndWithout(folder, TrackerOptions{}, [](TrackerOptions& t) {
+    t.first_frame_arm_elevations_rad.clear();
+  });
   std::printf(
       "first frame at ease: %.1f mm from hanging arms (discrepancy %.1f mm), %.1f mm "
       "without (%.1f mm)\n",
-      1000 * with, 1000 * hanging.discrepancy_m, 1000 * without, 1000 * rest.discrepancy_m);
-  EXPECT_LE(hanging.discrepancy_m, rest.discrepancy_m);
-  EXPECT_LT(with, without - 0.01);  // 20.2 mm against 60.0
-  EXPECT_LT(with, 0.05);            // not lost
+      1000 * f.with, 1000 * f.with_summary.discrepancy_m, 1000 * f.without,
+      1000 * f.without_summary.discrepancy_m);
+  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
+  EXPECT_LT(f.with, f.without - 0.01);  // 20.2 mm against 60.0
+  EXPECT_LT(f.with, 0.05);              // not lost
 }
 
 // Mean signed contour residual m^T (pi(v) - u) (pixels) of the matches found at the TRUE pose of
