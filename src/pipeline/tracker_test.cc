@@ -443,6 +443,18 @@ FirstFrames FirstFrameWithAndWithout(const std::string& folder, TrackerOptions o
   return f;
 }
 
+// The first frame with a start, and without it: the start wins on discrepancy, the joints come
+// out at least a centimetre better, and the frame is not lost.
+void ExpectTheStartHelps(const char* start, const FirstFrames& f) {
+  SCOPED_TRACE(start);
+  std::printf("first frame: %.1f mm %s (discrepancy %.1f mm), %.1f mm without (%.1f mm)\n",
+              1000 * f.with, start, 1000 * f.with_summary.discrepancy_m, 1000 * f.without,
+              1000 * f.without_summary.discrepancy_m);
+  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
+  EXPECT_LT(f.with, f.without - 0.01);
+  EXPECT_LT(f.with, 0.05);
+}
+
 // The first frame of a depth-only turn (seed 11: the arms at rest), with and without the second
 // solve from the found root with the joints at rest (and no start with the arms hanging).
 TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
@@ -451,14 +463,7 @@ TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
   options.first_frame_arm_elevations_rad.clear();
   const FirstFrames f = FirstFrameWithAndWithout(
       folder, options, [](TrackerOptions& o) { o.first_frame_rest_retrack = false; });
-  std::printf(
-      "first frame: %.1f mm retracked from rest (discrepancy %.1f mm), %.1f mm once "
-      "(%.1f mm)\n",
-      1000 * f.with, 1000 * f.with_summary.discrepancy_m, 1000 * f.without,
-      1000 * f.without_summary.discrepancy_m);
-  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
-  EXPECT_LT(f.with, f.without - 0.01);
-  EXPECT_LT(f.with, 0.05);
+  ExpectTheStartHelps("retracked from the rest joints", f);  // 28.0 mm against 45.6
 }
 
 // A depth-only start puts the rest pose's soles on the floor. From the person mask's centroid
@@ -517,14 +522,7 @@ TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
   const FirstFrames f = FirstFrameWithAndWithout(folder, TrackerOptions{}, [](TrackerOptions& t) {
     t.first_frame_arm_elevations_rad.clear();
   });
-  std::printf(
-      "first frame at ease: %.1f mm from hanging arms (discrepancy %.1f mm), %.1f mm "
-      "without (%.1f mm)\n",
-      1000 * f.with, 1000 * f.with_summary.discrepancy_m, 1000 * f.without,
-      1000 * f.without_summary.discrepancy_m);
-  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
-  EXPECT_LT(f.with, f.without - 0.01);  // 20.2 mm against 60.0
-  EXPECT_LT(f.with, 0.05);              // not lost
+  ExpectTheStartHelps("from the arms hanging", f);  // 20.2 mm against 60.0
 }
 
 // Mean signed contour residual m^T (pi(v) - u) (pixels) of the matches found at the TRUE pose of
