@@ -230,8 +230,14 @@ void Tracker::Preprocess(const Image<std::uint16_t>& depth, double depth_scale,
 
 Eigen::VectorXd Tracker::InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
                                      const PinholeCamera& camera,
-                                     const FeatureObservations* features, const std::string& source,
-                                     bool on_floor) {
+                                     const FeatureObservations* features,
+                                     const std::string& source) {
+  return StartPose(depth, depth_scale, camera, features, source, options_.start_on_floor);
+}
+
+Eigen::VectorXd Tracker::StartPose(const Image<std::uint16_t>& depth, double depth_scale,
+                                   const PinholeCamera& camera, const FeatureObservations* features,
+                                   const std::string& source, bool on_floor) {
   Preprocess(depth, depth_scale, camera, source);
   const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
   const Eigen::Vector3d up =
@@ -287,7 +293,7 @@ Eigen::VectorXd Tracker::InitialPose(const Image<std::uint16_t>& depth, double d
   // as segmentation cuts the floor's noise band, and the feet, out of it, and in the solve only
   // the head's outline holds the body's height (the soles' outline is not matched, see
   // floor_contour_margin_m).
-  if (floor && options_.start_on_floor && on_floor) {
+  if (floor && on_floor) {
     double lowest = std::numeric_limits<double>::infinity();
     for (int i = 0; i < model_.num_vertices(); ++i) {
       const Eigen::Vector3d p = posed_.segment<3>(3 * i) + pose.head<3>();
@@ -907,9 +913,9 @@ void Tracker::RestoreAttempt(const Attempt& attempt) {
   contour_matches_.assign(attempt.contour_matches.begin(), attempt.contour_matches.end());
 }
 
-void Tracker::KeepAttempt(const TrackerSummary& summary, double total_ms,
+void Tracker::KeepAttempt(const Attempt& attempt, const TrackerSummary& summary, double total_ms,
                           const Eigen::VectorXd& pose) {
-  RestoreAttempt(best_attempt_);
+  RestoreAttempt(attempt);
   summary_ = summary;
   summary_.total_ms = total_ms;
   RenderPose(pose);            // leave the skinner and the render at the kept pose
@@ -929,8 +935,7 @@ void Tracker::KeepTheBetter(Attempt& saved, Eigen::VectorXd& pose, Track&& track
     pose = again;
     summary_.total_ms = total_ms;
   } else {
-    if (&saved != &best_attempt_) best_attempt_ = saved;
-    KeepAttempt(kept, total_ms, pose);
+    KeepAttempt(saved, kept, total_ms, pose);
   }
 }
 
@@ -971,12 +976,13 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
                            InitialPose(depth, depth_scale, camera, features, source));
     // The soles on the floor are the better start for a person standing still, not always for
     // one in mid-stride: the start from the blob's centroid alone is tracked too, and the better
-    // by depth discrepancy kept (TrackFirstFrame's own choices use best_attempt_).
+    // by depth discrepancy kept (in first_frame_attempt_: TrackFirstFrame's own choices use
+    // best_attempt_).
     if (options_.start_on_floor && floor_.found() && !features) {
       KeepTheBetter(first_frame_attempt_, pose, [&] {
         return TrackFirstFrame(
             depth, depth_scale, camera, features, source,
-            InitialPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
+            StartPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
       });
     }
   } else {
@@ -1047,7 +1053,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     best_attempt_ = chosen.attempt;
     if (history_ > 0)
       TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_summary, extra_ms);
-    KeepAttempt(best_summary, frame_ms + extra_ms, pose);
+    KeepAttempt(best_attempt_, best_summary, frame_ms + extra_ms, pose);
     summary_.recovery_attempted = true;
     summary_.recovered = FailureReason().empty();
     summary_.failure_reason = reason;
@@ -1062,7 +1068,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     SaveAttempt(best_attempt_);
     const bool found = TryArmHypotheses(depth, depth_scale, camera, features, source, pose,
                                         best_summary, extra_ms);
-    KeepAttempt(best_summary, frame_ms + extra_ms, pose);
+    KeepAttempt(best_attempt_, best_summary, frame_ms + extra_ms, pose);
     summary_.arm_found = found;
   }
   // Which arms this frame saw: surface matches on the arm's vertices.

@@ -324,10 +324,10 @@ class Tracker {
   // features), its torso landmark on the observed torso (or its centre behind the seedless
   // person blob's centroid). Throws InputError naming `source` when there is no person to start
   // from.
-  // on_floor = false: not on the floor whatever start_on_floor says.
+  // Seedless, the soles go on the floor plane with start_on_floor.
   Eigen::VectorXd InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
                               const PinholeCamera& camera, const FeatureObservations* features,
-                              const std::string& source = "depth image", bool on_floor = true);
+                              const std::string& source = "depth image");
 
   // The pose of this frame. features: in model.landmarks order, or null. previous_pose: the
   // previous frame's pose (or InitialPose); with_smoothness: apply Eq. (8) towards it.
@@ -482,14 +482,15 @@ class Tracker {
   };
   void SaveAttempt(Attempt& attempt) const;
   void RestoreAttempt(const Attempt& attempt);
-  // Ends a choice between attempts: best_attempt_'s data and `summary` (with total_ms, the time
-  // of every attempt) become the frame's, the skinner and the render go back to `pose`.
-  void KeepAttempt(const TrackerSummary& summary, double total_ms, const Eigen::VectorXd& pose);
+  // Ends a choice between attempts: `attempt`'s data and `summary` (with total_ms, the time of
+  // every attempt) become the frame's, the skinner and the render go back to `pose`.
+  void KeepAttempt(const Attempt& attempt, const TrackerSummary& summary, double total_ms,
+                   const Eigen::VectorXd& pose);
   Attempt best_attempt_;
   Attempt first_frame_attempt_;  // TrackNext's first frame: the best start's
   // `pose` is the frame's best so far (summary_, and the frame's buffers, which go to `saved`):
   // the frame tracked again by track() replaces it when its depth discrepancy is lower, else
-  // `pose` and its buffers are restored. The frame's time is the sum of both.
+  // `pose` and its buffers are restored from `saved`. The frame's time is the sum of both.
   template <typename Track>
   void KeepTheBetter(Attempt& saved, Eigen::VectorXd& pose, Track&& track);
   // The first frame tracked from `pose` (InitialPose), again from the root it found with the
@@ -498,6 +499,10 @@ class Tracker {
   Eigen::VectorXd TrackFirstFrame(const Image<std::uint16_t>& depth, double depth_scale,
                                   const PinholeCamera& camera, const FeatureObservations* features,
                                   const std::string& source, Eigen::VectorXd pose);
+  // InitialPose, with the rest pose's soles on the floor plane (when found) only if on_floor.
+  Eigen::VectorXd StartPose(const Image<std::uint16_t>& depth, double depth_scale,
+                            const PinholeCamera& camera, const FeatureObservations* features,
+                            const std::string& source, bool on_floor);
   // Hypotheses are compared on one person mask, the union of the masks their own tracking
   // segmented: each attempt segments from its own pose, and a raised arm is a depth region of
   // its own, so a pose that lost the arm leaves the arm's data out of its mask as well and is not

@@ -506,6 +506,8 @@ TEST(Tracker, StartsWithTheSolesOnTheFloor) {
       folder, TrackerOptions{}, [](TrackerOptions& o) { o.start_on_floor = false; });
   std::printf("first frame: %.1f mm started on the floor, %.1f mm without\n", 1000 * f.with,
               1000 * f.without);
+  // The start from the centroid alone is tracked too, and the better of the two kept.
+  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
   EXPECT_LT(f.with, f.without);  // 28.0 mm against 38.4
 }
 
