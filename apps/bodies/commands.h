@@ -16,6 +16,7 @@ void AddFitCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddTrainPriorCommand(CLI::App& app);
+void AddImportCommand(CLI::App& app);
 
 // Options shared by commands that take a body model.
 struct ModelOptions {

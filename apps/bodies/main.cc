@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   bodies::app::AddDemoCommand(app);
   bodies::app::AddEvalCommand(app);
   bodies::app::AddTrainPriorCommand(app);
+  bodies::app::AddImportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
