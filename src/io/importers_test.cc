@@ -301,7 +301,12 @@ TEST(ImportShared, UrfdFallScaleAndMsrSkeletonCamera) {
   EXPECT_FALSE(summary.convention->mirror_x);
   EXPECT_FALSE(summary.convention->swap_sides);
   EXPECT_EQ(summary.convention->mirror_x, summary.skeleton_fit->mirror_x);
-  EXPECT_GT(summary.convention->on_depth_unmirrored, summary.convention->on_depth_mirrored);
+  // 96 % of the confident joints land on the person unmirrored, 29 % mirrored; the person faces
+  // the camera in the 42 frames with both shoulders and hips confident.
+  EXPECT_GT(summary.convention->on_depth_unmirrored, 0.9);
+  EXPECT_LT(summary.convention->on_depth_mirrored, 0.4);
+  EXPECT_EQ(summary.convention->frames_facing_camera, 42);
+  EXPECT_EQ(summary.convention->frames_facing_away, 0);
   SequenceReader reader(folder.File("msr"));
   EXPECT_EQ(reader.landmarks().frames.size(), 54u);
 }

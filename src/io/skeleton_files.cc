@@ -303,26 +303,27 @@ void SkeletonConventionDetector::AddFrame(const std::vector<SkeletonJoint>& join
         ++on_depth_[mirror];
     }
   }
-  // Forward = (left shoulder - right shoulder) x up, with up along the trunk (neck above the
-  // hips, else head above the torso), so that a person lying down still has a forward.
+  // Forward = (left shoulder - right shoulder) x up, with up along the trunk (from the hips'
+  // midpoint to the shoulders', else from the shoulders' to the head), so that a person lying
+  // down still has a forward. Only the limb joints are asked for: MSR Action3D, for one, gives
+  // its neck, spine and hip centre confidence 0.
   static const int left_shoulder = TrackerIndex("left_shoulder");
   static const int right_shoulder = TrackerIndex("right_shoulder");
-  static const int neck = TrackerIndex("neck");
   static const int head = TrackerIndex("head");
-  static const int torso = TrackerIndex("torso");
   static const int left_hip = TrackerIndex("left_hip");
   static const int right_hip = TrackerIndex("right_hip");
   if (!confident(left_shoulder) || !confident(right_shoulder)) return;
-  const bool hips = confident(neck) && confident(left_hip) && confident(right_hip);
-  if (!hips && !(confident(head) && confident(torso))) return;
+  const bool hips = confident(left_hip) && confident(right_hip);
+  if (!hips && !confident(head)) return;
   const auto at = [&](int j, bool mirror) {
     return SkeletonToCamera(joints[static_cast<std::size_t>(j)].position, mirror);
   };
   for (const bool mirror : {false, true}) {
+    const Eigen::Vector3d shoulders =
+        0.5 * (at(left_shoulder, mirror) + at(right_shoulder, mirror));
     const Eigen::Vector3d up =
-        hips ? Eigen::Vector3d(at(neck, mirror) -
-                               0.5 * (at(left_hip, mirror) + at(right_hip, mirror)))
-             : Eigen::Vector3d(at(head, mirror) - at(torso, mirror));
+        hips ? Eigen::Vector3d(shoulders - 0.5 * (at(left_hip, mirror) + at(right_hip, mirror)))
+             : Eigen::Vector3d(at(head, mirror) - shoulders);
     const Eigen::Vector3d forward =
         (at(left_shoulder, mirror) - at(right_shoulder, mirror)).cross(up);
     // The camera looks along +z: a forward with negative z points back at it.
