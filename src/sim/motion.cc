@@ -72,6 +72,19 @@ Eigen::Matrix3d SidewaysRaise(const Side& side, double angle) {
 // 0 -> 1 -> 0 over one period of `phase` (radians): the profile of a raise and lowering.
 double RaiseProfile(double phase) { return 0.5 * (1.0 - std::cos(phase)); }
 
+// Aims the named bone along `direction` (model axes) by the smallest swing of its rest
+// direction, given `parent`, its parent's posed rotation relative to rest (model axes, below the
+// root rotation). Returns the bone's own (parent * relative), for its children.
+Eigen::Matrix3d AimBone(const PoseWriter& writer, Eigen::VectorXd& pose, const std::string& name,
+                        const Eigen::Vector3d& direction, const Eigen::Matrix3d& parent) {
+  const Eigen::Vector3d rest = writer.Direction(name, direction);
+  const Eigen::Vector3d toward = parent.transpose() * direction.normalized();
+  const double angle = std::atan2(rest.cross(toward).norm(), rest.dot(toward));
+  const Eigen::Matrix3d relative = SwingToward(rest, toward, angle);
+  writer.SetRelative(pose, name, relative);
+  return parent * relative;
+}
+
 Motion EmptyMotion(const BodyModel& model, int frames, double fps) {
   Motion motion;
   motion.fps = fps;
@@ -88,6 +101,10 @@ void ProceduralMotionOptions::Check() const {
   if (!(walk_stride_hz > 0.0)) ThrowInputError("motion options", "walk_stride_hz must be positive");
   if (!(arms_cycle_s > 0.0)) ThrowInputError("motion options", "arms_cycle_s must be positive");
   if (!(arms_wave_hz >= 0.0)) ThrowInputError("motion options", "arms_wave_hz must be >= 0");
+  if (!(sway_rad >= 0.0 && sway_hz >= 0.0 && std::isfinite(apose_arm_elevation_rad) &&
+        std::isfinite(psi_upper_arm_elevation_rad))) {
+    ThrowInputError("motion options", "sway must be >= 0 and the arm elevations finite");
+  }
 }
 
 int PoseColumn(const BodyModel& model, int bone) {
@@ -194,16 +211,63 @@ Motion MakeArmsMotion(const BodyModel& model, int frames, double fps,
   return motion;
 }
 
+Motion MakeScanPoseMotion(const BodyModel& model, ScanPose scan_pose, int frames, double fps,
+                          const ProceduralMotionOptions& options) {
+  CheckFramesAndFps(frames, fps);
+  options.Check();
+  Motion motion = EmptyMotion(model, frames, fps);
+  const PoseWriter writer(model);
+  const double upper_elevation = scan_pose == ScanPose::kA     ? options.apose_arm_elevation_rad
+                                 : scan_pose == ScanPose::kPsi ? options.psi_upper_arm_elevation_rad
+                                                               : 0.0;
+  // The lean pivots about the soles below the root: T = (I - R)(pivot - root head) keeps the
+  // pivot in place (posed = R (x - t0) + t0 + T).
+  const Eigen::Vector3d root_head = model.joint_mean.head<3>();
+  double sole_y = INFINITY;
+  for (int v = 0; v < model.num_vertices(); ++v)
+    sole_y = std::min(sole_y, model.vertex_mean[3 * v + 1]);
+  const Eigen::Vector3d pivot(root_head.x(), sole_y, root_head.z());
+  // Three incommensurate rates, so that pitch, roll and arm drift do not move in step.
+  constexpr double kRollRate = 0.71, kArmRate = 1.37;
+  constexpr double kRollPhase = 1.0, kArmPhase = 2.0;
+  const double last = std::max(1, frames - 1);
+  for (int i = 0; i < frames; ++i) {
+    const double sway_phase = kTwoPi * options.sway_hz * i / fps;
+    Eigen::VectorXd& pose = motion.poses[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d root(options.turn_start_rad + options.turn_rad * i / last,
+                               options.sway_rad * std::sin(sway_phase),
+                               options.sway_rad * std::sin(kRollRate * sway_phase + kRollPhase));
+    pose.segment<3>(3) = root;
+    pose.head<3>() =
+        (Eigen::Matrix3d::Identity() - EulerToMatrix(EulerOrder::kYXZ, root)) * (pivot - root_head);
+    const double elevation =
+        upper_elevation + options.sway_rad * std::sin(kArmRate * sway_phase + kArmPhase);
+    for (const Side& side : kSides) {
+      const Eigen::Vector3d upper_arm(side.lateral_sign * std::cos(elevation), std::sin(elevation),
+                                      0);
+      const Eigen::Matrix3d upper =
+          AimBone(writer, pose, Named("upperarm", side), upper_arm, Eigen::Matrix3d::Identity());
+      AimBone(writer, pose, Named("lowerarm", side), scan_pose == ScanPose::kPsi ? kUp : upper_arm,
+              upper);
+    }
+  }
+  return motion;
+}
+
 Motion MotionFromSpec(const std::string& spec, const BodyModel& model, int frames, double fps,
                       const ProceduralMotionOptions& options) {
   const std::string bvh_prefix = "bvh:";
   if (spec == "turn") return MakeTurnMotion(model, frames, fps, options);
   if (spec == "walk") return MakeWalkMotion(model, frames, fps, options);
   if (spec == "arms") return MakeArmsMotion(model, frames, fps, options);
+  if (spec == "tpose") return MakeScanPoseMotion(model, ScanPose::kT, frames, fps, options);
+  if (spec == "apose") return MakeScanPoseMotion(model, ScanPose::kA, frames, fps, options);
+  if (spec == "psi") return MakeScanPoseMotion(model, ScanPose::kPsi, frames, fps, options);
   if (spec.rfind(bvh_prefix, 0) == 0) {
     return RetargetBvh(ReadBvh(spec.substr(bvh_prefix.size())), model, frames, fps);
   }
-  ThrowInputError("--motion " + spec, "unknown motion (expected turn, walk, arms or bvh:FILE)");
+  ThrowInputError("--motion " + spec,
+                  "unknown motion (expected turn, walk, arms, tpose, apose, psi or bvh:FILE)");
 }
 
 }  // namespace bodies

@@ -1,7 +1,8 @@
 #pragma once
 
 // Motions: per-frame pose vectors for a BodyModel (layout in model/skinning.h), procedural
-// (`turn`, `walk`, `arms`) or retargeted from a BVH clip (sim/bvh_retarget.h).
+// (`turn`, `walk`, `arms`, the scanning poses `tpose`, `apose`, `psi`) or retargeted from a BVH
+// clip (sim/bvh_retarget.h).
 //
 // Procedural motions find bones by the MakeHuman game_engine names (pelvis, spine_01..03,
 // neck_01, head, clavicle_l, upperarm_l, lowerarm_l, hand_l, thigh_l, calf_l, foot_l, and _r),
@@ -50,6 +51,16 @@ struct ProceduralMotionOptions {
   double arms_elbow_bend_rad = 0.8;  // forearm bend towards the head at the top
   double arms_wave_rad = 0.35;       // forearm wave amplitude about the bend
   double arms_wave_hz = 2.0;         // waves per second
+  // tpose, apose, psi: a scanning pose (DESIGN.md "Real recordings") held while the body turns
+  // in place as in `turn` (turn_start_rad, turn_rad), with a small natural sway. T: arms
+  // horizontal; A: arms apose_arm_elevation_rad; Psi: upper arms psi_upper_arm_elevation_rad,
+  // forearms vertical (wrists above the head, fingertips ~2.1 m high on a 1.8 m person).
+  double apose_arm_elevation_rad = -std::numbers::pi / 4;  // 45 degrees down
+  double psi_upper_arm_elevation_rad = 0.7;                // 40 degrees up
+  // Sway: the body leans about its soles (pitch and roll) and the arms drift, each by up to
+  // sway_rad (0.01 rad moves a 1.8 m person's head by ~1.8 cm) at about sway_hz.
+  double sway_rad = 0.01;
+  double sway_hz = 0.2;
 
   void Check() const;  // InputError on a non-positive rate or cycle count
 };
@@ -61,9 +72,13 @@ Motion MakeWalkMotion(const BodyModel& model, int frames, double fps,
                       const ProceduralMotionOptions& options = {});
 Motion MakeArmsMotion(const BodyModel& model, int frames, double fps,
                       const ProceduralMotionOptions& options = {});
+enum class ScanPose { kT, kA, kPsi };
+Motion MakeScanPoseMotion(const BodyModel& model, ScanPose scan_pose, int frames, double fps,
+                          const ProceduralMotionOptions& options = {});
 
-// The simulator's --motion: "turn", "walk", "arms" or "bvh:FILE" (a clip retargeted with
-// RetargetBvh and default options). InputError for an unknown name or an unreadable clip.
+// The simulator's --motion: "turn", "walk", "arms", "tpose", "apose", "psi" or "bvh:FILE" (a clip
+// retargeted with RetargetBvh and default options). InputError for an unknown name or an unreadable
+// clip.
 Motion MotionFromSpec(const std::string& spec, const BodyModel& model, int frames, double fps,
                       const ProceduralMotionOptions& options = {});
 

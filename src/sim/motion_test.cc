@@ -177,5 +177,70 @@ TEST(Motion, ModelsWithoutTheNamedBonesStayAtRest) {
   for (const auto& pose : motion.poses) EXPECT_EQ(pose.norm(), 0.0);
 }
 
+// The scanning poses on the default model, over a full turn in place: where the hands are
+// relative to the shoulders and the head, that the pose is held (sway only), and that the lean
+// pivots about the soles (the feet stay on the floor).
+TEST(Motion, ScanPosesPutTheHandsWhereTheirNamesSay) {
+  const BodyModel& model = DefaultBodyModel();
+  Skinner skinner(model);
+  const Eigen::VectorXd& rest = skinner.rest_vertices();
+  double rest_sole = INFINITY, rest_top = -INFINITY;
+  for (int v = 0; v < model.num_vertices(); ++v) {
+    rest_sole = std::min(rest_sole, rest[3 * v + 1]);
+    rest_top = std::max(rest_top, rest[3 * v + 1]);
+  }
+  const double stature = rest_top - rest_sole;
+  for (const char* name : {"tpose", "apose", "psi"}) {
+    const Motion motion = MotionFromSpec(name, model, 40, kFps);
+    double hand_min = INFINITY, hand_max = -INFINITY, worst_t = 0, sole_drift = 0, top = 0;
+    double hand_over_head = INFINITY, a_drop_error = 0;
+    Eigen::VectorXd posed;
+    for (std::size_t f = 0; f < motion.poses.size(); ++f) {
+      skinner.SetPose(motion.poses[f]);
+      skinner.PoseVertices(posed);
+      Eigen::VectorXd joints;
+      skinner.LandmarkJacobians(joints, nullptr, nullptr);
+      double sole = INFINITY, head_top = -INFINITY;
+      for (int v = 0; v < model.num_vertices(); ++v) {
+        sole = std::min(sole, posed[3 * v + 1]);
+        head_top = std::max(head_top, posed[3 * v + 1]);
+      }
+      sole_drift = std::max(sole_drift, std::abs(sole - rest_sole));
+      top = std::max(top, head_top);
+      for (const char* side : {"left", "right"}) {
+        const Eigen::Vector3d shoulder =
+            Joint(model, joints, (std::string(side) + "_shoulder").c_str());
+        const Eigen::Vector3d hand = Joint(model, joints, (std::string(side) + "_hand").c_str());
+        const double rise = hand.y() - shoulder.y();
+        hand_min = std::min(hand_min, rise);
+        hand_max = std::max(hand_max, rise);
+        worst_t = std::max(worst_t, std::abs(rise));
+        // A-pose: the shoulder-to-wrist line 45 degrees down.
+        a_drop_error =
+            std::max(a_drop_error, std::abs(-rise - std::sin(M_PI / 4) * (hand - shoulder).norm()));
+        hand_over_head = std::min(hand_over_head, hand.y() - Joint(model, joints, "head").y());
+      }
+    }
+    std::printf(
+        "%s: wrist %.3f..%.3f m above the shoulder, %.3f m above the head joint at the "
+        "least; highest point %.2f m on a %.2f m body (x%.2f for 1.8 m); soles moved "
+        "%.1f mm\n",
+        name, hand_min, hand_max, hand_over_head, top - rest_sole, stature,
+        1.8 / stature * (top - rest_sole), 1000 * sole_drift);
+    EXPECT_LT(hand_max - hand_min, 0.04) << name;  // the pose is held: sway alone moves it
+    EXPECT_LT(sole_drift, 0.005) << name;          // the lean pivots about the soles
+    const std::string pose = name;
+    if (pose == "tpose") {
+      EXPECT_LT(worst_t, 0.10);
+    } else if (pose == "apose") {
+      EXPECT_LT(a_drop_error, 0.03);
+    } else {
+      EXPECT_GT(hand_over_head, 0.1);
+    }
+    // Over the sequence the body makes one full turn, as `turn` does.
+    EXPECT_NEAR(motion.poses.back()[3] - motion.poses.front()[3], 2 * M_PI, 1e-9) << name;
+  }
+}
+
 }  // namespace
 }  // namespace bodies
