@@ -1,8 +1,10 @@
 #include "sim/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "core/error.h"
 
@@ -30,6 +32,107 @@ int AddVertex(SceneObject& object, const Eigen::Vector3d& p) {
 struct Footprint {
   double x, z, radius;
 };
+
+bool Overlaps(const std::vector<Footprint>& placed, double x, double z, double radius) {
+  for (const Footprint& f : placed)
+    if (std::hypot(x - f.x, z - f.z) < radius + f.radius) return true;
+  return false;
+}
+
+// Furniture sizes (metres), drawn uniformly from these ranges: a dining chair, a small table, a
+// carton; board and leg thicknesses are fixed.
+constexpr double kChairSeatMin = 0.40, kChairSeatMax = 0.50;  // width and depth
+constexpr double kChairSeatHeightMin = 0.42, kChairSeatHeightMax = 0.48;
+constexpr double kChairBackMin = 0.35, kChairBackMax = 0.50;  // above the seat
+constexpr double kTableWidthMin = 0.6, kTableWidthMax = 1.0;
+constexpr double kTableDepthMin = 0.5, kTableDepthMax = 0.8;
+constexpr double kTableHeightMin = 0.70, kTableHeightMax = 0.76;
+constexpr double kCartonMin = 0.3, kCartonMax = 0.6;
+constexpr double kBoardM = 0.04;  // seat, back and table top thickness
+constexpr double kLegM = 0.04;    // square legs
+// A table, not a carton, for this share of the pieces that are not chairs.
+constexpr double kTableProbability = 0.5;
+
+// Boxes of one piece of furniture: base centre (local frame of the piece, y up) and size.
+struct Part {
+  Eigen::Vector3d base, size;
+};
+
+// Four legs under a top of `width` x `depth` standing `height` high (the legs' height).
+void AddLegs(std::vector<Part>& parts, double width, double depth, double height) {
+  for (const double sx : {-1.0, 1.0})
+    for (const double sz : {-1.0, 1.0})
+      parts.push_back(
+          {{sx * 0.5 * (width - kLegM), 0, sz * 0.5 * (depth - kLegM)}, {kLegM, height, kLegM}});
+}
+
+// The parts and the footprint's bounding radius of one piece of furniture of `kind`.
+std::vector<Part> FurnitureParts(const std::string& kind, std::mt19937_64& rng, double& radius_m) {
+  std::vector<Part> parts;
+  if (kind == "chair") {
+    const double width = Uniform(rng, kChairSeatMin, kChairSeatMax);
+    const double depth = Uniform(rng, kChairSeatMin, kChairSeatMax);
+    const double seat = Uniform(rng, kChairSeatHeightMin, kChairSeatHeightMax);
+    const double back = Uniform(rng, kChairBackMin, kChairBackMax);
+    AddLegs(parts, width, depth, seat - kBoardM);
+    parts.push_back({{0, seat - kBoardM, 0}, {width, kBoardM, depth}});
+    parts.push_back({{0, seat, -0.5 * (depth - kBoardM)}, {width, back, kBoardM}});
+    radius_m = 0.5 * std::hypot(width, depth);
+  } else if (kind == "table") {
+    const double width = Uniform(rng, kTableWidthMin, kTableWidthMax);
+    const double depth = Uniform(rng, kTableDepthMin, kTableDepthMax);
+    const double height = Uniform(rng, kTableHeightMin, kTableHeightMax);
+    AddLegs(parts, width, depth, height - kBoardM);
+    parts.push_back({{0, height - kBoardM, 0}, {width, kBoardM, depth}});
+    radius_m = 0.5 * std::hypot(width, depth);
+  } else {
+    const Eigen::Vector3d size(Uniform(rng, kCartonMin, kCartonMax),
+                               Uniform(rng, kCartonMin, kCartonMax),
+                               Uniform(rng, kCartonMin, kCartonMax));
+    parts.push_back({Eigen::Vector3d::Zero(), size});
+    radius_m = 0.5 * std::hypot(size.x(), size.z());
+  }
+  return parts;
+}
+
+// Places options.furniture_count pieces beside the person (SceneOptions), appending their
+// footprints to `placed`; each piece that finds no free place in kPlacementAttempts is left out.
+void PlaceFurniture(const SceneOptions& options, std::mt19937_64& rng,
+                    std::vector<Footprint>& placed, std::vector<SceneObject>& objects,
+                    std::vector<FurniturePiece>& pieces) {
+  for (int i = 0; i < options.furniture_count; ++i) {
+    FurniturePiece piece;
+    piece.kind = i % 2 == 0 ? "chair" : Uniform(rng, 0, 1) < kTableProbability ? "table" : "box";
+    const std::vector<Part> parts = FurnitureParts(piece.kind, rng, piece.radius_m);
+    piece.yaw_rad = Uniform(rng, 0, 2 * std::numbers::pi);
+    const Rgb8 colour = kClutterColours[static_cast<std::size_t>(rng() % kClutterColours.size())];
+    for (int attempt = 0; attempt < kPlacementAttempts; ++attempt) {
+      const double side = Uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0;
+      const double gap = Uniform(rng, options.furniture_min_gap_m, options.furniture_max_gap_m);
+      const double reach = gap + piece.radius_m;  // axis to the footprint's centre
+      const double z = std::min(Uniform(rng, -1, 1) * options.furniture_max_depth_m, reach);
+      const double x = side * std::sqrt(reach * reach - z * z);
+      if (Overlaps(placed, x, z, piece.radius_m)) continue;
+      placed.push_back({x, z, piece.radius_m});
+      piece.base_centre = {x, 0, z};
+      piece.gap_m = gap;
+      const Eigen::Matrix3d rotation =
+          Eigen::AngleAxisd(piece.yaw_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      SceneObject object;
+      object.name = piece.kind;
+      object.colour = colour;
+      for (const Part& part : parts)
+        AppendMesh(object,
+                   MakeBox(piece.base_centre + rotation * part.base, part.size, piece.yaw_rad));
+      objects.push_back(std::move(object));
+      pieces.push_back(piece);
+      break;
+    }
+  }
+}
+
+// The furniture's own random stream, so that the clutter draws stay those of a scene without it.
+constexpr std::uint64_t kFurnitureSeedSalt = 0x9e3779b97f4a7c15ULL;
 
 }  // namespace
 
@@ -65,6 +168,13 @@ SceneObject MakeBox(const Eigen::Vector3d& base_centre, const Eigen::Vector3d& s
   return box;
 }
 
+void AppendMesh(SceneObject& object, const SceneObject& part) {
+  const int offset = static_cast<int>(object.vertices.size() / 3);
+  object.vertices.insert(object.vertices.end(), part.vertices.begin(), part.vertices.end());
+  for (const Eigen::Vector3i& t : part.triangles)
+    object.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+}
+
 SceneObject MakeCylinder(const Eigen::Vector3d& base_centre, double radius_m, double height_m,
                          int segments) {
   BODIES_CHECK(segments >= 3 && radius_m > 0 && height_m > 0, "cylinder size");
@@ -97,6 +207,13 @@ void SceneOptions::Check() const {
                   clutter_max_size_m >= clutter_min_size_m && keep_out_radius_m >= 0 &&
                   corridor_half_width_m >= 0 && clutter_half_width_m > 0 && cylinder_segments >= 3;
   if (!ok) ThrowInputError("scene options", "sizes must be positive, with min <= max clutter size");
+  if (furniture_count < 0)
+    ThrowInputError("--furniture",
+                    "must be a number of pieces >= 0, got " + std::to_string(furniture_count));
+  if (!(furniture_min_gap_m >= 0 && furniture_min_gap_m <= furniture_max_gap_m &&
+        furniture_max_depth_m >= 0)) {
+    ThrowInputError("scene options", "furniture gaps must satisfy 0 <= min <= max, depth >= 0");
+  }
 }
 
 void Scene::AppendViews(std::vector<MeshView>& views) const {
@@ -131,8 +248,12 @@ Scene MakeScene(const SceneOptions& options, std::uint64_t seed) {
   wall.triangles = {{0, 1, 2}, {0, 2, 3}};  // facing +Z, into the room
   scene.objects.push_back(std::move(wall));
 
-  std::mt19937_64 rng(seed);
+  std::mt19937_64 furniture_rng(seed ^ kFurnitureSeedSalt);
   std::vector<Footprint> placed;
+  std::vector<SceneObject> furniture;
+  PlaceFurniture(options, furniture_rng, placed, furniture, scene.furniture);
+
+  std::mt19937_64 rng(seed);
   for (int i = 0; i < options.clutter_count; ++i) {
     const bool is_box = Uniform(rng, 0, 1) < 0.5;
     const Eigen::Vector3d size(
@@ -149,10 +270,7 @@ Scene MakeScene(const SceneOptions& options, std::uint64_t seed) {
       const bool near_person = std::hypot(x, z) < options.keep_out_radius_m + radius;
       const bool in_corridor =
           z + radius > 0 && std::abs(x) < options.corridor_half_width_m + radius;
-      bool overlaps = false;
-      for (const Footprint& f : placed)
-        overlaps = overlaps || std::hypot(x - f.x, z - f.z) < radius + f.radius;
-      if (near_person || in_corridor || overlaps) continue;
+      if (near_person || in_corridor || Overlaps(placed, x, z, radius)) continue;
       placed.push_back({x, z, radius});
       SceneObject object =
           is_box ? MakeBox({x, 0, z}, size, yaw)
@@ -162,6 +280,10 @@ Scene MakeScene(const SceneOptions& options, std::uint64_t seed) {
       scene.objects.push_back(std::move(object));
       break;
     }
+  }
+  for (SceneObject& object : furniture) {
+    object.object_id = static_cast<std::int16_t>(scene.objects.size() + 1);
+    scene.objects.push_back(std::move(object));
   }
   return scene;
 }

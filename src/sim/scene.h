@@ -1,7 +1,8 @@
 #pragma once
 
-// The room a simulated person stands in: a floor, a back wall and seeded random clutter (boxes
-// and cylinders), all as meshes the Rasterizer draws, plus helpers that place the camera.
+// The room a simulated person stands in: a floor, a back wall, seeded random clutter (boxes
+// and cylinders) and, optionally, furniture beside the person (chairs, tables, boxes), all as
+// meshes the Rasterizer draws, plus helpers that place the camera.
 //
 // World frame = the body model's frame (body_model.h): Y up, the floor is the plane y = 0, the
 // person stands at the origin facing +Z, so the camera normally sits on the +Z side looking back
@@ -20,7 +21,7 @@ namespace bodies {
 // A mesh in the world frame with its colour and id, wound counter-clockwise seen from outside
 // (the side facing the room for the floor and wall).
 struct SceneObject {
-  std::string name;              // "floor", "wall", "box", "cylinder"
+  std::string name;              // "floor", "wall", "box", "cylinder", "chair", "table"
   std::vector<double> vertices;  // 3V, world frame, metres
   std::vector<Eigen::Vector3i> triangles;
   Rgb8 colour = {180, 180, 180};
@@ -35,6 +36,8 @@ SceneObject MakeBox(const Eigen::Vector3d& base_centre, const Eigen::Vector3d& s
 // An upright closed cylinder standing on base_centre: 4 * segments triangles.
 SceneObject MakeCylinder(const Eigen::Vector3d& base_centre, double radius_m, double height_m,
                          int segments);
+// Appends `part`'s vertices and triangles to `object` (a piece of furniture made of boxes).
+void AppendMesh(SceneObject& object, const SceneObject& part);
 
 struct SceneOptions {
   double wall_distance_m = 1.5;  // from the person (origin) to the back wall, along -Z
@@ -51,14 +54,35 @@ struct SceneOptions {
   // Clutter stands within |x| <= clutter_half_width_m (inside the field of view at ~2.5 m).
   double clutter_half_width_m = 2.0;
   int cylinder_segments = 24;
+  // Furniture beside the person, as in real recordings (DESIGN.md "Real recordings"): chairs
+  // (seat, back, four legs) alternating with tables or boxes, each on the floor to the person's
+  // left or right (seeded) with its nearest point furniture_min_gap_m..furniture_max_gap_m
+  // (uniform) from the person's vertical axis, at most furniture_max_depth_m in front of or
+  // behind it. Clutter keeps clear of it. A piece that finds no free place (a few fit in that
+  // band) is left out; Scene::furniture lists those placed.
+  int furniture_count = 0;
+  double furniture_min_gap_m = 0.3;
+  double furniture_max_gap_m = 1.0;
+  double furniture_max_depth_m = 0.3;
   Rgb8 floor_colour = {150, 140, 120};
   Rgb8 wall_colour = {210, 205, 195};
 
   void Check() const;  // throws InputError("scene options", ...) on unusable values
 };
 
+// What MakeScene placed as furniture (for the ground truth).
+struct FurniturePiece {
+  std::string kind;                                       // "chair", "table" or "box"
+  Eigen::Vector3d base_centre = Eigen::Vector3d::Zero();  // world frame, on the floor
+  double yaw_rad = 0;
+  double radius_m = 0;  // of the footprint's bounding circle about base_centre
+  double gap_m = 0;     // from the person's vertical axis to the bounding circle
+};
+
 struct Scene {
-  std::vector<SceneObject> objects;  // floor (id 1), wall (id 2), then clutter (ids 3, 4, ...)
+  // floor (id 1), wall (id 2), clutter (ids 3, 4, ...), then furniture (the next ids).
+  std::vector<SceneObject> objects;
+  std::vector<FurniturePiece> furniture;  // in the order of the furniture objects
 
   // Views of every object, to append after the person's mesh view.
   void AppendViews(std::vector<MeshView>& views) const;

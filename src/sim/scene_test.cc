@@ -59,9 +59,59 @@ TEST(Scene, SameSeedSameSceneAndClutterStaysOutOfThePersonsWay) {
   }
 }
 
+TEST(Scene, FurnitureStandsOnTheFloorBesideThePersonWithoutOverlapping) {
+  SceneOptions options;
+  options.furniture_count = 3;  // one more than fits on one side
+  const Scene scene = MakeScene(options, 9);
+  const Scene without = MakeScene(
+      [&] {
+        SceneOptions o = options;
+        o.furniture_count = 0;
+        return o;
+      }(),
+      9);
+  ASSERT_GE(scene.furniture.size(), 2u);
+  const std::size_t first = scene.objects.size() - scene.furniture.size();
+  for (std::size_t i = 0; i < scene.furniture.size(); ++i) {
+    const FurniturePiece& piece = scene.furniture[i];
+    const SceneObject& object = scene.objects[first + i];
+    EXPECT_EQ(object.name, piece.kind);
+    EXPECT_EQ(object.object_id, static_cast<int>(first + i) + 1);
+    EXPECT_EQ(piece.kind == "chair", i % 2 == 0);  // chairs alternate with tables or boxes
+    // A chair is six boxes (seat, back, four legs), a table five, a carton one.
+    const std::size_t boxes = piece.kind == "chair" ? 6 : piece.kind == "table" ? 5 : 1;
+    EXPECT_EQ(object.triangles.size(), 12 * boxes);
+    EXPECT_GE(piece.gap_m, options.furniture_min_gap_m);
+    EXPECT_LE(piece.gap_m, options.furniture_max_gap_m);
+    EXPECT_LE(std::abs(piece.base_centre.z()), options.furniture_max_depth_m);
+    double lowest = INFINITY;
+    for (std::size_t v = 0; v < object.vertices.size(); v += 3) {
+      lowest = std::min(lowest, object.vertices[v + 1]);
+      const Eigen::Vector2d from_centre(object.vertices[v] - piece.base_centre.x(),
+                                        object.vertices[v + 2] - piece.base_centre.z());
+      EXPECT_LE(from_centre.norm(), piece.radius_m + 1e-9);
+      EXPECT_GE(std::hypot(object.vertices[v], object.vertices[v + 2]), piece.gap_m - 1e-9);
+    }
+    EXPECT_NEAR(lowest, 0.0, 1e-12);  // on the floor
+    for (std::size_t j = 0; j < i; ++j) {
+      const FurniturePiece& other = scene.furniture[j];
+      EXPECT_GE((piece.base_centre - other.base_centre).norm(),
+                piece.radius_m + other.radius_m - 1e-9);
+    }
+  }
+  // The clutter draws are those of the scene without furniture where nothing was in the way.
+  EXPECT_EQ(scene.objects[2].name, without.objects[2].name);
+}
+
 TEST(Scene, BadOptionsAreInputErrors) {
   SceneOptions options;
   options.clutter_max_size_m = 0.1;  // below the minimum size
+  EXPECT_THROW(MakeScene(options, 1), InputError);
+  options = {};
+  options.furniture_count = -1;
+  EXPECT_THROW(MakeScene(options, 1), InputError);
+  options = {};
+  options.furniture_min_gap_m = 1.5;  // above the maximum gap
   EXPECT_THROW(MakeScene(options, 1), InputError);
 }
 
