@@ -1,5 +1,6 @@
 bodies_library(sim
   SOURCES
+    clothing.cc
     kinect_noise.cc
     rasterizer.cc
     scene.cc
@@ -12,6 +13,7 @@ bodies_library(sim
 
 bodies_test(sim_test
   SOURCES
+    clothing_test.cc
     kinect_noise_test.cc
     rasterizer_test.cc
     scene_test.cc
