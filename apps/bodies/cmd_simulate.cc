@@ -1,6 +1,8 @@
 // bodies simulate --out DIR [--model SPEC] [--subject random|mean] [--seed N] [--frames N]
-//                 [--motion turn|walk|arms|bvh:FILE] [--noise kinect1|none] [--no-rgb]
-//                 [--no-landmarks]
+//                 [--motion turn|walk|arms|tpose|apose|psi|bvh:FILE] [--noise kinect1|none]
+//                 [--no-rgb] [--no-landmarks] [--displacement N] [--subject-seed N]
+//                 [--wall-distance M] [--furniture N] [--second-person] [--remove-background]
+//                 [--framing full|upper] [--clothing none|loose]
 
 #include <cstdio>
 #include <memory>
@@ -34,11 +36,35 @@ void AddSimulateCommand(CLI::App& app) {
                   "Seed of the subject alone (0 = from --seed): same person, other sequence")
       ->capture_default_str();
   cmd->add_option("--frames", args->sim.frames, "Number of frames")->capture_default_str();
-  cmd->add_option("--motion", args->sim.motion, "turn, walk, arms or bvh:FILE")
+  cmd->add_option("--motion", args->sim.motion,
+                  "turn, walk, arms, bvh:FILE, or a scanning pose held while turning in place: "
+                  "tpose (arms horizontal), apose (arms 45 deg down), psi (upper arms up, "
+                  "forearms vertical)")
       ->capture_default_str();
   cmd->add_option("--noise", args->noise, "kinect1 or none")->capture_default_str();
   cmd->add_option("--displacement", args->sim.subject.bumps,
                   "Number of smooth non-blendshape bumps added to the subject (0 = none)")
+      ->capture_default_str();
+  cmd->add_option("--wall-distance", args->sim.scene.wall_distance_m,
+                  "Metres from the subject's axis to the wall behind them (>= 0.15; real "
+                  "recordings: 0.2-0.5)")
+      ->capture_default_str();
+  cmd->add_option("--furniture", args->sim.scene.furniture_count,
+                  "Pieces of furniture beside the subject, 0.3-1.0 m to the side (chairs, "
+                  "then tables or boxes)")
+      ->capture_default_str();
+  cmd->add_flag("--second-person", args->sim.second_person,
+                "Another (seeded) person walking in place 1-2 m behind and to the side; gt and "
+                "landmarks stay the subject's");
+  cmd->add_flag("--remove-background", args->sim.remove_background,
+                "Zero every depth pixel not on the subject, as a sensor SDK's background removal");
+  cmd->add_option("--framing", args->sim.framing,
+                  "full (the whole body at 2.3-2.7 m) or upper (0.7-1.2 m at chest to eye height, "
+                  "head in view, the image's bottom edge cuts the body)")
+      ->capture_default_str();
+  cmd->add_option("--clothing", args->sim.clothing,
+                  "none or loose (a layer 1-4 cm outside the torso and thighs; gt adds "
+                  "measurements_outer_cm)")
       ->capture_default_str();
   cmd->add_flag("--no-rgb", args->no_rgb, "Do not write RGB frames");
   cmd->add_flag("--no-landmarks", args->no_landmarks, "Do not write landmarks.json");

@@ -1,9 +1,14 @@
 #include "sim/simulator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -14,6 +19,7 @@
 #include "measure/measurements.h"
 #include "model/mesh_export.h"
 #include "model/skinning.h"
+#include "sim/clothing.h"
 #include "sim/motion.h"
 #include "sim/rasterizer.h"
 
@@ -36,7 +42,10 @@ enum Stream : std::uint64_t {
   kCameraStream,
   kSceneStream,
   kTrackerStream,
-  kNoiseStream
+  kNoiseStream,  // per frame f: kNoiseStream + 16 f
+  // Later streams stay off kNoiseStream + 16 f (5 mod 16).
+  kSecondPersonStream,
+  kClothingStream
 };
 
 std::uint64_t SubjectSeed(const SimulatorOptions& options) {
@@ -68,7 +77,83 @@ nlohmann::json NoiseJson(const SimulatorOptions& o) {
           {"disparity_step_px", k.disparity_step_px}};
 }
 
-// Ensures `folder` may be replaced: absent, empty, or a previous bodies-seq folder.
+// "0.15 m": a length for a message (std::to_string prints six decimals).
+std::string Metres(double m) {
+  std::ostringstream out;
+  out << m << " m";
+  return out.str();
+}
+
+// Uniform in [lo, hi] from `rng` (the simulator's own draws, as for the camera).
+double Draw(std::mt19937_64& rng, double lo, double hi) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  return lo + unit(rng) * (hi - lo);
+}
+
+// The second person of SimulatorOptions: who, where, and their walk in place.
+struct SecondPerson {
+  Subject subject;
+  Motion motion;
+  Eigen::Isometry3d world_from_model = Eigen::Isometry3d::Identity();
+  double behind_m = 0, side_m = 0, yaw_rad = 0, height_m = 0;
+};
+
+SecondPerson MakeSecondPerson(const BodyModel& model, const SimulatorOptions& options, int frames) {
+  SecondPerson person;
+  const std::uint64_t seed = SubSeed(options.seed, kSecondPersonStream);
+  SubjectOptions subject_options = options.subject;
+  subject_options.kind = "random";  // someone other than a mean subject
+  subject_options.bumps = 0;
+  person.subject = MakeSubject(model, subject_options, seed);
+  person.motion = MakeWalkMotion(model, frames, options.fps, options.motion_options);
+  std::mt19937_64 rng(seed);
+  person.behind_m =
+      Draw(rng, options.second_person_min_behind_m, options.second_person_max_behind_m);
+  person.side_m = Draw(rng, options.second_person_min_side_m, options.second_person_max_side_m) *
+                  (Draw(rng, 0, 1) < 0.5 ? -1.0 : 1.0);
+  person.yaw_rad = Draw(rng, 0, 2 * std::numbers::pi);
+  const Eigen::VectorXd rest = model.RestVertices(person.subject.shape);
+  double sole_y = INFINITY, top_y = -INFINITY;
+  for (int i = 0; i < model.num_vertices(); ++i) {
+    sole_y = std::min(sole_y, rest[3 * i + 1]);
+    top_y = std::max(top_y, rest[3 * i + 1]);
+  }
+  person.height_m = top_y - sole_y;
+  person.world_from_model = Eigen::Translation3d(person.side_m, -sole_y, -person.behind_m) *
+                            Eigen::AngleAxisd(person.yaw_rad, Eigen::Vector3d::UnitY());
+  return person;
+}
+
+// The sensor SDK's background removal (SimulatorOptions::remove_background).
+void RemoveBackground(const RenderBuffers& ideal, double depth_scale, double tolerance_m,
+                      Image<std::uint16_t>& depth) {
+  for (int y = 0; y < depth.height(); ++y) {
+    for (int x = 0; x < depth.width(); ++x) {
+      const bool subject = ideal.object_id(x, y) == 0 &&
+                           std::abs(depth(x, y) * depth_scale - ideal.depth_m(x, y)) <= tolerance_m;
+      if (!subject) depth(x, y) = 0;
+    }
+  }
+}
+
+// Whether each measurement site of the rest body (heights above the soles; the upper arm at the
+// shoulder-elbow midpoint), on the person's vertical axis, projects inside the image's rows.
+nlohmann::json SitesInView(const Measurements& m, double upper_arm_height_m, double stature_m,
+                           const PinholeCamera& camera, const Eigen::Isometry3d& camera_from_world,
+                           double thigh_below_crotch_m) {
+  const auto in_view = [&](double height_m) {
+    const Eigen::Vector3d p = camera_from_world * Eigen::Vector3d(0, height_m, 0);
+    if (p.z() <= 0) return false;
+    const double row = camera.Project(p).y();
+    return row >= 0 && row <= camera.height - 1;
+  };
+  return {{"chest", in_view(0.01 * m.chest_height_cm)},
+          {"waist", in_view(0.01 * m.waist_height_cm)},
+          {"hips", in_view(0.01 * m.buttock_height_cm)},
+          {"thigh", in_view(0.01 * m.crotch_height_cm - thigh_below_crotch_m)},
+          {"upper_arm", in_view(upper_arm_height_m)},
+          {"height", in_view(stature_m) && in_view(0)}};
+}
 
 }  // namespace
 
@@ -82,6 +167,35 @@ void SimulatorOptions::Check() const {
         "camera distance/height ranges must be ordered and positive, min_edge_margin_px >= 0");
   }
   camera.Check("simulator camera");
+  if (scene.wall_distance_m < kMinWallDistanceM) {
+    ThrowInputError("--wall-distance", "must be at least " + Metres(kMinWallDistanceM) +
+                                           ": a nearer wall would cut the subject's back");
+  }
+  if (framing != "full" && framing != "upper")
+    ThrowInputError("--framing " + framing, "expected 'full' or 'upper'");
+  if (clothing != "none" && clothing != "loose")
+    ThrowInputError("--clothing " + clothing, "expected 'none' or 'loose'");
+  if (!(upper_distance_min_m > 0 && upper_distance_min_m <= upper_distance_max_m &&
+        upper_height_min_fraction > 0 && upper_height_min_fraction <= upper_height_max_fraction &&
+        upper_height_max_fraction <= 1)) {
+    ThrowInputError("simulator options",
+                    "upper framing ranges must be ordered and positive, height fractions <= 1");
+  }
+  if (!(second_person_min_behind_m > 0 &&
+        second_person_min_behind_m <= second_person_max_behind_m && second_person_min_side_m >= 0 &&
+        second_person_min_side_m <= second_person_max_side_m &&
+        second_person_wall_clearance_m >= 0 && background_tolerance_m >= 0)) {
+    ThrowInputError("simulator options",
+                    "second-person ranges must be ordered and positive, tolerances >= 0");
+  }
+  if (second_person &&
+      scene.wall_distance_m < second_person_min_behind_m + second_person_wall_clearance_m) {
+    ThrowInputError("--second-person",
+                    "needs a wall at least " +
+                        Metres(second_person_min_behind_m + second_person_wall_clearance_m) +
+                        " behind the subject (--wall-distance)");
+  }
+  clothing_options.Check();
   motion_options.Check();
   subject.Check();
   scene.Check();
@@ -115,6 +229,16 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   const BodyModel model = ModelOfSubject(base_model, subject);
   const Motion motion =
       MotionFromSpec(options.motion, model, options.frames, options.fps, options.motion_options);
+  // The rendered surface: the body, or its loose layer (same skeleton, joints and weights). The
+  // layer's seed follows the subject's, so the same person wears the same clothes.
+  const bool loose = options.clothing == "loose";
+  BodyModel layer_model;
+  if (loose) {
+    layer_model = model;
+    layer_model.vertex_mean += LooseLayerDisplacement(
+        model, subject.shape, options.clothing_options,
+        SubSeed(options.subject_seed != 0 ? options.subject_seed : options.seed, kClothingStream));
+  }
 
   Skinner skinner(model);
   skinner.SetShape(subject.shape);
@@ -127,15 +251,16 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   const Eigen::Isometry3d world_from_model(Eigen::Translation3d(0, -sole_y, 0));
   const Eigen::Vector3d root_rest_head = skinner.rest_joints().head<3>();
 
-  std::mt19937_64 camera_rng(SubSeed(options.seed, kCameraStream));
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  double distance =
-      options.camera_distance_min_m +
-      unit(camera_rng) * (options.camera_distance_max_m - options.camera_distance_min_m);
-  const double height =
-      options.camera_height_min_m +
-      unit(camera_rng) * (options.camera_height_max_m - options.camera_height_min_m);
   const double stature = top_y - sole_y;
+  const bool upper_body = options.framing == "upper";
+  std::mt19937_64 camera_rng(SubSeed(options.seed, kCameraStream));
+  double distance =
+      upper_body ? Draw(camera_rng, options.upper_distance_min_m, options.upper_distance_max_m)
+                 : Draw(camera_rng, options.camera_distance_min_m, options.camera_distance_max_m);
+  const double height =
+      upper_body ? stature * Draw(camera_rng, options.upper_height_min_fraction,
+                                  options.upper_height_max_fraction)
+                 : Draw(camera_rng, options.camera_height_min_m, options.camera_height_max_m);
   const auto camera_at = [&](double d) {
     return CameraFromWorldLookingAt(Eigen::Vector3d(0, height, d),
                                     Eigen::Vector3d(0, options.look_at_height_m, 0));
@@ -148,11 +273,24 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
     return top.z() > 0 && sole.z() > 0 && options.camera.Project(top).y() >= margin &&
            options.camera.Project(sole).y() <= options.camera.height - 1 - margin;
   };
-  if (options.min_edge_margin_px > 0)
+  if (options.min_edge_margin_px > 0 && !upper_body)
     for (int step = 0; step < 500 && !fits(distance); ++step) distance += 0.01;
-  const Eigen::Isometry3d camera_from_world = camera_at(distance);
+  // Upper body: the row min_edge_margin_px lies atan((cy - margin) / fy) above the optical axis;
+  // tilting down by that minus the head top's elevation puts the head top on it.
+  const double upper_tilt =
+      std::atan((options.camera.cy - options.min_edge_margin_px) / options.camera.fy) -
+      std::atan2(stature - height, distance);
+  const Eigen::Isometry3d camera_from_world =
+      upper_body ? CameraFromWorldAtHeight(height, distance, upper_tilt) : camera_at(distance);
   const Eigen::Isometry3d camera_from_model = camera_from_world * world_from_model;
-  const Scene scene = MakeScene(options.scene, SubSeed(options.seed, kSceneStream));
+  SceneOptions scene_options = options.scene;
+  std::optional<SecondPerson> second;
+  if (options.second_person) {
+    second = MakeSecondPerson(base_model, options, motion.num_frames());
+    scene_options.wall_distance_m = std::max(
+        scene_options.wall_distance_m, second->behind_m + options.second_person_wall_clearance_m);
+  }
+  const Scene scene = MakeScene(scene_options, SubSeed(options.seed, kSceneStream));
 
   // --- writers ---
   SequenceInfo info;
@@ -195,6 +333,24 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   views[0].colour = {224, 172, 140};  // a skin tone for the shaded RGB
   views[0].corner_uvs = model.corner_uvs;
   scene.AppendViews(views);
+  std::optional<Skinner> layer_skinner;
+  Eigen::VectorXd layer_posed;
+  if (loose) {
+    layer_skinner.emplace(layer_model);
+    layer_skinner->SetShape(subject.shape);
+  }
+  std::optional<Skinner> second_skinner;
+  Eigen::VectorXd second_posed;
+  if (second) {
+    second_skinner.emplace(base_model);
+    second_skinner->SetShape(second->subject.shape);
+    MeshView view;
+    view.triangles = base_model.triangles;
+    view.world_from_mesh = second->world_from_model;
+    view.object_id = static_cast<std::int16_t>(scene.objects.size() + 1);
+    view.colour = {90, 110, 150};  // clothes of another colour than the subject's skin
+    views.push_back(view);
+  }
 
   nlohmann::json gt_frames = nlohmann::json::array();
   Eigen::VectorXd posed;
@@ -204,12 +360,26 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   for (int f = 0; f < motion.num_frames(); ++f) {
     skinner.SetPose(motion.poses[f]);
     skinner.PoseVertices(posed);
+    const Eigen::VectorXd* surface = &posed;
+    if (layer_skinner) {
+      layer_skinner->SetPose(motion.poses[f]);
+      layer_skinner->PoseVertices(layer_posed);
+      surface = &layer_posed;
+    }
     views[0].vertices =
-        std::span<const double>(posed.data(), static_cast<std::size_t>(posed.size()));
+        std::span<const double>(surface->data(), static_cast<std::size_t>(surface->size()));
+    if (second_skinner) {
+      second_skinner->SetPose(second->motion.poses[f]);
+      second_skinner->PoseVertices(second_posed);
+      views.back().vertices = std::span<const double>(
+          second_posed.data(), static_cast<std::size_t>(second_posed.size()));
+    }
     rasterizer.Render(options.camera, camera_from_world, views, buffers);
     kinect.Apply(buffers, options.camera,
                  SubSeed(options.seed, kNoiseStream + static_cast<std::uint64_t>(f) * 16),
                  depth_mm);
+    if (options.remove_background)
+      RemoveBackground(buffers, info.depth_scale, options.background_tolerance_m, depth_mm);
     writer.WriteDepth(f, depth_mm);
     if (options.rgb) writer.WriteRgb(f, buffers.rgb);
 
@@ -245,7 +415,47 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   nlohmann::json shape_json = nlohmann::json::object();
   for (int k = 0; k < model.num_shapes(); ++k)
     shape_json[model.blendshape_names[k]] = subject.shape[k];
-  const nlohmann::json gt = {
+  const auto rest_landmark_height = [&](const char* name) {
+    const int index = model.FindLandmark(name);
+    if (index < 0) return static_cast<double>(NAN);
+    const Landmark& l = model.landmarks[static_cast<std::size_t>(index)];
+    return (l.mean + l.basis * subject.shape).y() - sole_y;
+  };
+  nlohmann::json furniture_json = nlohmann::json::array();
+  for (const FurniturePiece& piece : scene.furniture) {
+    furniture_json.push_back({{"kind", piece.kind},
+                              {"base_centre_m", Vec3Json(piece.base_centre)},
+                              {"yaw_rad", piece.yaw_rad},
+                              {"radius_m", piece.radius_m},
+                              {"gap_m", piece.gap_m}});
+  }
+  nlohmann::json second_json = nullptr;
+  if (second) {
+    second_json = {{"motion", "walk"},
+                   {"behind_m", second->behind_m},
+                   {"side_m", second->side_m},
+                   {"yaw_rad", second->yaw_rad},
+                   {"height_cm", 100 * second->height_m},
+                   {"world_from_model", MatrixJson(second->world_from_model.matrix())}};
+  }
+  nlohmann::json scene_json = {
+      {"wall_distance_m", scene_options.wall_distance_m},
+      {"clutter_count", scene_options.clutter_count},
+      {"furniture", furniture_json},
+      {"second_person", second_json},
+      {"remove_background", options.remove_background},
+      {"framing", options.framing},
+      {"sites_in_view",
+       SitesInView(
+           truth,
+           0.5 * (rest_landmark_height("left_shoulder") + rest_landmark_height("left_elbow")),
+           stature, options.camera, camera_from_world, MeasureOptions{}.thigh_below_crotch_m)},
+      {"clothing", options.clothing}};
+  if (loose) {
+    scene_json["clothing_offset_cm"] = {100 * options.clothing_options.min_offset_m,
+                                        100 * options.clothing_options.max_offset_m};
+  }
+  nlohmann::json gt = {
       {"format", "bodies-gt/1"},
       {"model", model_spec},
       {"basis", model.basis_name},
@@ -264,6 +474,7 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
         {"world_from_model", MatrixJson(world_from_model.matrix())},
         {"distance_m", distance},
         {"height_m", height}}},
+      {"scene", scene_json},
       {"noise", NoiseJson(options)},
       {"tracker",
        {{"enabled", options.landmarks},
@@ -274,6 +485,10 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
         {"outlier_probability", tracker_options.outlier_probability},
         {"swap_start_probability", tracker_options.swap_start_probability}}},
       {"frames", gt_frames}};
+  if (loose) {
+    BodyMeasurer outer_measurer(layer_model);
+    gt["measurements_outer_cm"] = MeasurementsToJson(outer_measurer.Measure(subject.shape));
+  }
   WriteFileAtomically((staging / "gt" / "gt.json").string(), gt.dump(1));
   WriteObj((staging / "gt" / "body_rest.obj").string(), model, skinner.rest_vertices());
 

@@ -16,6 +16,7 @@
 
 #include "core/camera.h"
 #include "model/body_model.h"
+#include "sim/clothing.h"
 #include "sim/kinect_noise.h"
 #include "sim/motion.h"
 #include "sim/scene.h"
@@ -31,7 +32,7 @@ struct SimulatorOptions {
   std::uint64_t subject_seed = 0;
   int frames = 300;
   double fps = 30.0;
-  std::string motion = "turn";             // turn | walk | arms | bvh:FILE
+  std::string motion = "turn";             // turn | walk | arms | tpose | apose | psi | bvh:FILE
   ProceduralMotionOptions motion_options;  // of turn, walk and arms
   SubjectOptions subject;
   bool noise = true;  // Kinect v1 model; false = ideal depth rounded to mm
@@ -51,10 +52,44 @@ struct SimulatorOptions {
   // 1.95 m above the floor, and a 2.1 m MakeHuman subject lost its head (stature fitted 4-10 cm
   // short without landmarks). 0 = the drawn distance whatever the subject.
   double min_edge_margin_px = 10;
-  SceneOptions scene;
+  SceneOptions scene;  // scene.wall_distance_m (--wall-distance), scene.furniture_count
   KinectNoiseOptions kinect;
   TrackerSimOptions tracker;  // its seed is replaced by one derived from `seed`
-  void Check() const;         // InputError on a non-positive frame count, fps or range
+
+  // --- situations of real recordings (DESIGN.md "Real recordings"), all off by default ---
+  // The wall must stand behind the subject's back (about 0.15 m behind their axis).
+  static constexpr double kMinWallDistanceM = 0.15;
+  // A second person: another seeded random subject of the model, walking in place, facing a
+  // seeded direction, second_person_*_behind_m behind the subject and second_person_*_side_m to
+  // their left or right (uniform, seeded). The wall steps back to stand at least
+  // second_person_wall_clearance_m behind them. Landmarks and gt stay the subject's.
+  bool second_person = false;
+  double second_person_min_behind_m = 1.0;
+  double second_person_max_behind_m = 2.0;
+  double second_person_min_side_m = 0.4;
+  double second_person_max_side_m = 1.0;
+  double second_person_wall_clearance_m = 0.4;
+  // Background removal as a sensor SDK does it (its user map): after the sensor model, a pixel
+  // reads 0 unless the ideal render shows the subject there and the reading lies within
+  // background_tolerance_m of it (a reading jittered onto the background is no user pixel).
+  bool remove_background = false;
+  double background_tolerance_m = 0.1;
+  // "full": the whole body (camera_distance_*, camera_height_*, stepping back as above).
+  // "upper": the upper body, cut by the image's bottom edge: the camera stands
+  // upper_distance_*_m from the person's axis (their chest ~0.1 m nearer, above the Kinect's
+  // 0.5 m minimum range) at upper_height_*_fraction of the stature (chest to eyes), tilted so
+  // that the top of the head is min_edge_margin_px below the image's top edge.
+  std::string framing = "full";
+  double upper_distance_min_m = 0.7;
+  double upper_distance_max_m = 1.2;
+  double upper_height_min_fraction = 0.75;
+  double upper_height_max_fraction = 0.9;
+  // "none" or "loose": the rendered surface is the loose layer of sim/clothing.h (seeded); gt
+  // adds measurements_outer_cm, the layer's own measurements, beside the body's.
+  std::string clothing = "none";
+  ClothingOptions clothing_options;
+
+  void Check() const;  // InputError on a non-positive frame count, fps or range, bad situations
 };
 
 // Writes the sequence to `folder` (created; an existing folder is replaced only when it holds a
