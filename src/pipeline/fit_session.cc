@@ -254,6 +254,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       frame.summary = tracker.summary();
       frame.top_cut = ReachesTopEdge(tracker.person_mask());
       result.frames_top_cut += frame.top_cut;
+      frame.border_cut = ReachesSideOrBottomEdge(tracker.person_mask());
       tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
       frame.joints_camera.resize(model.landmarks.size());
       for (std::size_t j = 0; j < frame.joints_camera.size(); ++j)
@@ -330,12 +331,31 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   return result;
 }
 
+namespace {
+
+// Whether at least min_fraction of the `length` pixels from (x0, y0) in steps (dx, dy) are set
+// (and at least one).
+bool EdgeReached(const Image<std::uint8_t>& mask, int x0, int y0, int dx, int dy, int length,
+                 double min_fraction) {
+  int set = 0;
+  for (int k = 0; k < length; ++k) set += mask(x0 + k * dx, y0 + k * dy) != 0;
+  return set > 0 && set >= min_fraction * length;
+}
+
+}  // namespace
+
 bool ReachesTopEdge(const Image<std::uint8_t>& mask, double min_fraction) {
   if (mask.height() == 0) return false;
-  const std::uint8_t* row = mask.row(0);
-  int set = 0;
-  for (int x = 0; x < mask.width(); ++x) set += row[x] != 0;
-  return set > 0 && set >= min_fraction * mask.width();
+  return EdgeReached(mask, 0, 0, 1, 0, mask.width(), min_fraction);
+}
+
+bool ReachesSideOrBottomEdge(const Image<std::uint8_t>& mask, double min_fraction) {
+  const int w = mask.width();
+  const int h = mask.height();
+  if (w == 0 || h == 0) return false;
+  return EdgeReached(mask, 0, 0, 0, 1, h, min_fraction) ||
+         EdgeReached(mask, w - 1, 0, 0, 1, h, min_fraction) ||
+         EdgeReached(mask, 0, h - 1, 1, 0, w, min_fraction);
 }
 
 }  // namespace bodies

@@ -36,6 +36,9 @@ struct FitFrame {
   // The person mask reached the image's top edge (ReachesTopEdge): the top of the head may
   // have been out of view.
   bool top_cut = false;
+  // The person mask reached the image's left, right or bottom edge (ReachesSideOrBottomEdge): a
+  // part of the body (a hand, the feet) may have been out of view.
+  bool border_cut = false;
 };
 
 struct FitResult {
@@ -73,6 +76,9 @@ inline constexpr double kTopCutWarningFraction = 0.05;
 // 2.84 m (eval_shape.sh seed 11_2, head top within about 2 px of the edge) is flagged in 24
 // of its first 60 frames.
 bool ReachesTopEdge(const Image<std::uint8_t>& mask, double min_fraction = 0.02);
+// The same test on the left and right columns (min_fraction of the height) and the bottom row
+// (of the width): true when any of the three is reached.
+bool ReachesSideOrBottomEdge(const Image<std::uint8_t>& mask, double min_fraction = 0.02);
 
 struct FitSessionOptions {
   FitSettings settings;
