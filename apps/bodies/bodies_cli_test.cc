@@ -1,10 +1,7 @@
 // Runs the `bodies` program as a user would and checks its output, files and exit status.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,34 +9,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "testing/run_program.h"
 #include "testing/shared_data.h"
 
 namespace {
 
-struct CliRun {
-  int status = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using CliRun = bodies::testing::ProgramRun;
 
 CliRun RunBodies(const std::string& args) {
-  const auto dir = std::filesystem::temp_directory_path() / "bodies_cli_test";
-  std::filesystem::create_directories(dir);
-  // One file per process: CTest runs the tests of this binary in parallel processes.
-  const std::string err_file = (dir / ("stderr" + std::to_string(::getpid()) + ".txt")).string();
-  const std::string command = std::string(BODIES_EXE) + " " + args + " 2>" + err_file;
-  CliRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    run.out.append(buffer.data(), n);
-  const int raw = pclose(pipe);
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(err_file);
-  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  return run;
+  return bodies::testing::RunProgram(std::string(BODIES_EXE) + " " + args);
 }
 
 std::filesystem::path TempDir(const std::string& name) {

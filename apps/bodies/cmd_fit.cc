@@ -1,17 +1,21 @@
 // bodies fit SEQ_DIR --out DIR [--model SPEC] [--basis NAME] [--reg l1|l2] [--mode online|offline]
 //                    [--no-landmarks] [--threads N] [--config FILE] [--prior FILE]
-//                    [--track-only [--shape-from gt|mean]] [--overlays N] [--frames N]
+//                    [--track-only [--shape-from gt|mean|RESULT]] [--overlays N] [--frames N]
 //                    [--print-config]
 //
 // Tracks the sequence and fits the semantic shape (pipeline/fit_session.h), then writes DESIGN.md's
 // outputs into DIR: result.json, body_rest.obj, body.glb (skinned, morph targets, the tracked
 // motion), motion.bvh, tags.svg, texture.png + body_textured.obj/.mtl (with RGB), overlays/*.png
 // (--overlays). Everything is written into a sibling staging folder renamed to DIR at the end, so
-// a failure leaves no half-written result.
+// a failure leaves no half-written result. A fit whose quality verdict (pipeline/fit_quality.h) is
+// "failed" is a failure: nothing is written, exit 2.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +23,7 @@
 #include "apps/bodies/progress_bar.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_file.h"
 #include "core/parallel.h"
 #include "energy/pose_prior.h"
 #include "io/tag_cloud.h"
@@ -27,6 +32,7 @@
 #include "model/gltf_export.h"
 #include "model/mesh_export.h"
 #include "model/model_spec.h"
+#include "pipeline/fit_quality.h"
 #include "pipeline/fit_session.h"
 #include "pipeline/texture_baker.h"
 #include "sim/simulator.h"
@@ -58,6 +64,68 @@ Eigen::Isometry3d WorldFromCamera(const BodyModel& model, const FitResult& fit) 
   return transform;
 }
 
+// The "shape" of a previous result (RESULT_DIR/result.json, or that file), read by blendshape
+// name: InputError naming the file when it is not a bodies-result/1 of model `spec` in `model`'s
+// basis, or its shape names an unknown blendshape or lacks one.
+Eigen::VectorXd ShapeFromResult(const BodyModel& model, const std::string& spec,
+                                const std::string& result) {
+  std::error_code ec;
+  const std::string path =
+      fs::is_directory(result, ec) ? (fs::path(result) / "result.json").string() : result;
+  const nlohmann::json json = ReadJsonFile(path, "result file");
+  const auto string_member = [&](const char* key) {
+    if (!json.is_object() || !json.contains(key) || !json[key].is_string())
+      ThrowInputError(path, std::string("missing string \"") + key + "\"");
+    return json[key].get<std::string>();
+  };
+  if (string_member("format") != "bodies-result/1")
+    ThrowInputError(path, "not a bodies-result/1 file");
+  const std::string result_model = string_member("model");
+  if (result_model != spec)
+    ThrowInputError(path, "was fitted with model '" + result_model + "', not '" + spec + "'");
+  const std::string basis = string_member("basis");
+  if (basis != model.basis_name)
+    ThrowInputError(path, "was fitted in basis '" + basis + "', not '" + model.basis_name + "'");
+  if (!json.contains("shape") || !json["shape"].is_object())
+    ThrowInputError(path, "missing object \"shape\"");
+  Eigen::VectorXd shape = Eigen::VectorXd::Zero(model.num_shapes());
+  std::vector<bool> seen(static_cast<std::size_t>(model.num_shapes()), false);
+  for (const auto& [name, value] : json["shape"].items()) {
+    const int k = model.FindBlendshape(name);
+    if (k < 0) ThrowInputError(path, "shape names unknown blendshape '" + name + "'");
+    if (!value.is_number() || !std::isfinite(value.get<double>()))
+      ThrowInputError(path, "shape weight of '" + name + "' is not a finite number");
+    shape[k] = value.get<double>();
+    seen[static_cast<std::size_t>(k)] = true;
+  }
+  for (int k = 0; k < model.num_shapes(); ++k) {
+    if (!seen[static_cast<std::size_t>(k)])
+      ThrowInputError(path, "shape lacks blendshape '" + model.blendshape_names[k] + "'");
+  }
+  return shape;
+}
+
+// The sentences joined by "; " (one line).
+std::string JoinSentences(const std::vector<std::string>& sentences) {
+  std::string text;
+  for (const std::string& sentence : sentences) text += (text.empty() ? "" : "; ") + sentence;
+  return text;
+}
+
+nlohmann::json QualityJson(const FitQuality& quality) {
+  return {{"verdict", ToString(quality.verdict)},
+          {"reasons", quality.reasons},
+          {"frames", quality.frames},
+          {"frames_tracked", quality.frames_tracked},
+          {"frames_lost", quality.frames_lost},
+          {"frames_unrecovered", quality.frames_unrecovered},
+          {"frames_rejected", quality.frames_rejected},
+          {"rejected_reasons", quality.rejected_reasons},
+          {"explained_median", quality.explained_median},
+          {"overlap_median", quality.overlap_median},
+          {"frames_border_cut", quality.frames_border_cut}};
+}
+
 }  // namespace
 
 void AddFitCommand(CLI::App& app) {
@@ -77,8 +145,8 @@ void AddFitCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--track-only", request->track_only, "Track the pose only, with the shape fixed");
   cmd->add_option("--shape-from", request->shape_from,
-                  "Fixed shape for --track-only: gt (SEQ/gt/gt.json) or mean")
-      ->capture_default_str();
+                  "Fixed shape for --track-only: gt (SEQ/gt/gt.json, the default when it exists), "
+                  "mean (the default otherwise), or a previous result (its folder or result.json)");
   cmd->add_flag("--no-landmarks", *no_landmarks, "Ignore the sequence's landmarks");
   cmd->add_option("--config", request->config,
                   "JSON file of energy weights and solver settings (see --print-config)");
@@ -118,8 +186,6 @@ FitReport RunFit(const FitRequest& request) {
     ThrowInputError("--reg " + request.reg, "expected 'l1' or 'l2'");
   if (request.mode != "online" && request.mode != "offline")
     ThrowInputError("--mode " + request.mode, "expected 'online' or 'offline'");
-  if (request.shape_from != "gt" && request.shape_from != "mean")
-    ThrowInputError("--shape-from " + request.shape_from, "expected 'gt' or 'mean'");
   if (request.frames < 0) ThrowInputError("--frames", "must be >= 0");
   if (request.overlays < 0) ThrowInputError("--overlays", "must be >= 0");
   settings.modeler.solver.regularization =
@@ -145,9 +211,18 @@ FitReport RunFit(const FitRequest& request) {
   options.settings = settings;
   options.use_landmarks = request.use_landmarks;
   options.max_frames = request.frames;
+  // --shape-from: gt when the sequence has gt/gt.json, else the mean shape; any other value is
+  // a previous result of the same model and basis (tracking a person whose shape is known).
+  std::string shape_from = request.shape_from;
+  if (shape_from.empty())
+    shape_from = fs::exists(fs::path(request.sequence) / "gt" / "gt.json") ? "gt" : "mean";
   if (request.track_only) {
-    options.fixed_shape = request.shape_from == "gt" ? ShapeFromGroundTruth(model, request.sequence)
-                                                     : Eigen::VectorXd::Zero(model.num_shapes());
+    if (shape_from == "gt")
+      options.fixed_shape = ShapeFromGroundTruth(model, request.sequence);
+    else if (shape_from == "mean")
+      options.fixed_shape = Eigen::VectorXd::Zero(model.num_shapes());
+    else
+      options.fixed_shape = ShapeFromResult(model, spec, shape_from);
   }
   const int count =
       request.frames > 0 ? std::min(request.frames, reader.num_frames()) : reader.num_frames();
@@ -174,6 +249,10 @@ FitReport RunFit(const FitRequest& request) {
   };
   const FitResult fit = FitSequence(model, reader, options, prior.get());
   if (request.progress) bar.Finish();
+  // A failed fit describes no person (a track on a chair): an error, and nothing written.
+  const FitQuality quality = AssessFitQuality(fit.frames, /*shape_fitted=*/!request.track_only);
+  if (quality.verdict == FitVerdict::kFailed)
+    ThrowInputError(request.sequence, "the fit failed: " + JoinSentences(quality.reasons));
   // --- result.json ---
   BodyMeasurer measurer(model);
   const Measurements measurements = measurer.Measure(fit.shape);
@@ -197,6 +276,7 @@ FitReport RunFit(const FitRequest& request) {
          {"arm_found", s.arm_found},
          {"used_for_shape", frame.used_for_shape},
          {"top_cut", frame.top_cut},
+         {"border_cut", frame.border_cut},
          {"reason", frame.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.reason)},
          {"recovery", s.recovery_attempted ? nlohmann::json{{"failure", s.failure_reason},
                                                             {"recovered", s.recovered}}
@@ -222,6 +302,7 @@ FitReport RunFit(const FitRequest& request) {
       {"frames_used_for_shape", fit.frames_used},
       {"frames_top_cut", fit.frames_top_cut},
       {"warnings", fit.warnings},
+      {"quality", QualityJson(quality)},
       {"passes", fit.passes},
       {"pass_changes", fit.pass_changes},
       {"timings_ms",
@@ -235,7 +316,7 @@ FitReport RunFit(const FitRequest& request) {
       {"fps", fit.frames_processed / fit.seconds},
       {"options",
        {{"track_only", request.track_only},
-        {"shape_from", request.track_only ? nlohmann::json(request.shape_from) : nullptr},
+        {"shape_from", request.track_only ? nlohmann::json(shape_from) : nullptr},
         {"landmarks", options.use_landmarks && reader.info().has_landmarks()},
         {"prior",
          request.prior.empty() ? nlohmann::json("neutral") : nlohmann::json(request.prior)},
@@ -278,15 +359,17 @@ FitReport RunFit(const FitRequest& request) {
   output.Publish();
   for (const std::string& warning : fit.warnings)
     std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), warning.c_str());
+  for (const std::string& reason : quality.reasons)
+    std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), reason.c_str());
   FitReport report;
   report.frames = count;
   report.frames_used = fit.frames_used;
   report.fps = fit.frames_processed / fit.seconds;
   report.tracking_ms = fit.track_ms;
   report.modeling_ms = fit.modeling_ms;
-  std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s\n", request.out.c_str(),
-              count, fit.frames_used, fit.frames_processed / fit.seconds,
-              textured ? ", textured" : "");
+  std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s; quality %s\n",
+              request.out.c_str(), count, fit.frames_used, fit.frames_processed / fit.seconds,
+              textured ? ", textured" : "", quality.BriefReport().c_str());
   std::printf("  height %.1f  chest %.1f  waist %.1f  hips %.1f  thigh %.1f  upper arm %.1f cm\n",
               measurements.height_cm, measurements.chest_cm, measurements.waist_cm,
               measurements.hips_cm, measurements.thigh_cm, measurements.upper_arm_cm);

@@ -35,7 +35,8 @@ struct FitRequest {
   std::string reg = "l1";
   std::string mode = "online";
   bool track_only = false;
-  std::string shape_from = "gt";
+  // gt, mean, or a previous result (folder or result.json); empty: gt when SEQ has gt/gt.json.
+  std::string shape_from;
   bool use_landmarks = true;
   int frames = 0;
   int overlays = 0;
