@@ -48,3 +48,8 @@ bodies_set_warnings(edge_response)
 add_executable(track_probe track_probe.cc)
 target_link_libraries(track_probe PRIVATE bodies::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 bodies_set_warnings(track_probe)
+
+# Not a Google Benchmark: which region the seedless start takes for the person, and why.
+add_executable(person_probe person_probe.cc)
+target_link_libraries(person_probe PRIVATE bodies::pipeline OpenCV::imgcodecs)
+bodies_set_warnings(person_probe)

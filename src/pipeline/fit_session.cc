@@ -14,6 +14,7 @@
 #include "vision/floor_plane.h"
 #include "vision/organized_points.h"
 #include "vision/person_segmentation.h"
+#include "vision/static_background.h"
 
 namespace bodies {
 namespace {
@@ -34,34 +35,58 @@ double MillisecondsSince(Clock::time_point start) {
 constexpr int kSkeletonIterations = 5;
 constexpr double kSkeletonRegularization = 1e-3;
 
-// §2.7: why a frame gives no modelling constraints.
-std::string RejectionReason(const TrackerSummary& s, const FitOptions& fit) {
+// §2.7: why a frame gives no modelling constraints. A frame is judged by what the current shape
+// explains: the first warmup_frames frames that overlap well are used whatever their depth
+// discrepancy (they fit the shape of a subject far from the start shape: loose clothes, a
+// heavy body), later ones against max_frame_discrepancy_m or, when the recent used frames
+// (median `recent_m`) score higher, against failure_ratio times their median.
+std::string RejectionReason(const TrackerSummary& s, const FitOptions& fit, int used,
+                            double recent_m, double failure_ratio) {
+  if (!s.person_found) return "no person found";
   if (s.overlap < fit.min_frame_overlap) return "overlap below min_frame_overlap";
-  if (s.discrepancy_m > fit.max_frame_discrepancy_m)
-    return "depth discrepancy above max_frame_discrepancy_m";
+  if (used >= fit.warmup_frames &&
+      s.discrepancy_m > std::max(fit.max_frame_discrepancy_m, failure_ratio * recent_m))
+    return "depth discrepancy above max_frame_discrepancy_m and the recent frames'";
   if (s.recovery_attempted && !s.recovered) return "tracking failed: " + s.failure_reason;
   return "";
 }
 
-// Height above the floor (m) of the top of the standing person in the depth frame, the seedless
-// start's blob (Tracker::InitialPose); 0 when there is no floor or no such person.
-double StandingPersonTop(const Image<std::uint16_t>& depth, double depth_scale,
-                         const PinholeCamera& camera, const TrackerOptions& options,
-                         const std::string& source) {
-  OrganizedPoints points;
-  points.Compute(depth, depth_scale, camera, source);
-  FloorPlaneFinder finder(options.floor);
-  const FloorPlane floor = finder.Find(points);
-  if (!floor.found()) return 0;
-  PersonSegmenter segmenter(options.segmentation);
-  Image<std::uint8_t> mask;
-  if (segmenter.SegmentStandingPerson(points, &floor, &mask) == 0) return 0;
-  float top = 0;
-  for (int y = 0; y < mask.height(); ++y) {
-    for (int x = 0; x < mask.width(); ++x)
-      if (mask(x, y) != 0) top = std::max(top, floor.HeightOf(points.points()(x, y)));
+// The median of the last `window` values added (0 before the first).
+class RecentMedian {
+ public:
+  explicit RecentMedian(int window) : ring_(static_cast<std::size_t>(std::max(window, 1))) {}
+  void Add(double value) { ring_[count_++ % ring_.size()] = value; }
+  double Median() {
+    const std::size_t n = std::min(count_, ring_.size());
+    if (n == 0) return 0;
+    sorted_.assign(ring_.begin(), ring_.begin() + static_cast<std::ptrdiff_t>(n));
+    std::nth_element(sorted_.begin(), sorted_.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                     sorted_.end());
+    return sorted_[n / 2];
   }
-  return top;
+
+ private:
+  std::vector<double> ring_, sorted_;
+  std::size_t count_ = 0;
+};
+
+// The static scene behind the person (StaticBackground) from up to kBackgroundSamples frames
+// spread evenly over the first `count`; empty for sequences too short to show motion.
+constexpr int kBackgroundSamples = 20;
+constexpr int kMinBackgroundSamples = 5;
+Image<float> SequenceBackground(SequenceReader& reader, int count) {
+  const int samples = std::min(count, kBackgroundSamples);
+  if (samples < kMinBackgroundSamples) return {};
+  const SequenceInfo& info = reader.info();
+  StaticBackground background;
+  background.Start(info.camera.width, info.camera.height, samples);
+  Image<std::uint16_t> depth;
+  for (int k = 0; k < samples; ++k) {
+    reader.ReadDepth(static_cast<int>((static_cast<long>(k) * count) / samples), depth);
+    background.Add(depth, info.depth_scale);
+  }
+  background.Finish();
+  return background.depth_m();
 }
 
 // The skeleton lengths (SkeletonLengthPairs) of the model at `shape`, in the rest pose.
@@ -201,6 +226,8 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
 
   FitResult result;
   result.start_shape = Eigen::VectorXd::Zero(model.num_shapes());
+  // Without landmarks the person is found with what moves over the sequence, too.
+  const Image<float> background = landmarks ? Image<float>() : SequenceBackground(reader, count);
   const bool track_only = options.fixed_shape.has_value();
   if (track_only) {
     BODIES_CHECK(options.fixed_shape->size() == model.num_shapes(), "fixed shape of wrong size");
@@ -214,9 +241,13 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     // with the 1.7 m mean shape failed on every frame.
     Image<std::uint16_t> first;
     reader.ReadDepth(0, first);
+    Tracker finder(model, Eigen::VectorXd(), settings.tracker, prior);
+    finder.SetBackground(background);
     result.start_stature_m =
-        StandingPersonTop(first, info.depth_scale, info.camera, settings.tracker,
-                          FramePath(reader.folder(), info.depth_pattern, 0));
+        finder
+            .FindPerson(first, info.depth_scale, info.camera,
+                        FramePath(reader.folder(), info.depth_pattern, 0))
+            .stature_m;
     if (result.start_stature_m > 0)
       result.start_shape = ShapeFromStature(model, result.start_stature_m);
   }
@@ -227,6 +258,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   modeler.SetShape(result.start_shape);
   Eigen::VectorXd shape = result.start_shape;
   Tracker tracker(model, shape, settings.tracker, prior);
+  tracker.SetBackground(background);
 
   Image<std::uint16_t> depth;
   Eigen::VectorXd joints;
@@ -238,6 +270,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     tracker.SetShape(shape);
     modeler.Reset();
     result.frames.assign(static_cast<std::size_t>(count), FitFrame());
+    RecentMedian used_discrepancies(settings.tracker.discrepancy_window);
     result.frames_used = 0;
     result.frames_top_cut = 0;
     result.preprocess_ms = result.ik_ms = result.correspondences_ms = result.solve_ms =
@@ -266,7 +299,11 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
 
       // --- modelling (§2.7): the frame's constraints at the shape it was tracked with ---
       const Clock::time_point modeling_start = Clock::now();
-      frame.reason = track_only ? "track only" : RejectionReason(frame.summary, fit);
+      frame.reason = !track_only ? RejectionReason(frame.summary, fit, result.frames_used,
+                                                   used_discrepancies.Median(),
+                                                   settings.tracker.failure_discrepancy_ratio)
+                     : frame.summary.person_found ? "track only"
+                                                  : "no person found";
       if (frame.reason.empty()) {
         std::span<const ContourCorrespondence> contour = tracker.contour_matches();
         if (fit.outline_contour_only) {
@@ -280,7 +317,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
                                                 contour, tracker.camera());
         if (!frame.used_for_shape) frame.reason = "no usable modelling constraints";
       }
-      if (frame.used_for_shape) ++result.frames_used;
+      if (frame.used_for_shape) {
+        ++result.frames_used;
+        used_discrepancies.Add(frame.summary.discrepancy_m);
+      }
       if (!offline && frame.used_for_shape && modeler.num_frames() >= fit.warmup_frames) {
         shape = modeler.Solve();
         tracker.SetShape(shape);

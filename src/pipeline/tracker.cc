@@ -33,8 +33,6 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// A person's left-minus-right shoulder vector shorter than this gives no usable facing direction.
-constexpr double kMinShoulderSpanM = 0.05;
 
 }  // namespace
 
@@ -43,6 +41,7 @@ void TrackerOptions::Check() const {
   feature_schedule.Check();
   normals.Check();
   segmentation.Check();
+  search.Check();
   contour.Check();
   silhouette.Check();
   floor.Check();
@@ -226,82 +225,6 @@ void Tracker::Preprocess(const Image<std::uint16_t>& depth, double depth_scale,
     floor_ = floor_finder_.Find(points_);
     floor_fitted_ = true;
   }
-}
-
-Eigen::VectorXd Tracker::InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
-                                     const PinholeCamera& camera,
-                                     const FeatureObservations* features,
-                                     const std::string& source) {
-  return StartPose(depth, depth_scale, camera, features, source, options_.start_on_floor);
-}
-
-Eigen::VectorXd Tracker::StartPose(const Image<std::uint16_t>& depth, double depth_scale,
-                                   const PinholeCamera& camera, const FeatureObservations* features,
-                                   const std::string& source, bool on_floor) {
-  Preprocess(depth, depth_scale, camera, source);
-  const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
-  const Eigen::Vector3d up =
-      floor ? floor_.normal_in_camera.cast<double>().eval() : Eigen::Vector3d(0, -1, 0);
-
-  // The person's left (model +X) in the camera: from the shoulders, or, for a person facing the
-  // camera, the camera's +x (their left hand appears on the image's right).
-  Eigen::Vector3d left(1, 0, 0);
-  const int left_shoulder = model_.FindLandmark("left_shoulder");
-  const int right_shoulder = model_.FindLandmark("right_shoulder");
-  const int torso = model_.FindLandmark("torso");
-  const auto present = [&](int j) {
-    return features && j >= 0 && features->positions_in_camera[j].has_value() &&
-           features->confidence[j] > 0;
-  };
-  if (present(left_shoulder) && present(right_shoulder)) {
-    const Eigen::Vector3d span = *features->positions_in_camera[left_shoulder] -
-                                 *features->positions_in_camera[right_shoulder];
-    if ((span - span.dot(up) * up).norm() > kMinShoulderSpanM) left = span;
-  }
-  left = (left - left.dot(up) * up).normalized();
-  Eigen::Matrix3d camera_from_model_rotation;
-  camera_from_model_rotation.col(0) = left;
-  camera_from_model_rotation.col(1) = up;
-  camera_from_model_rotation.col(2) = left.cross(up);
-
-  Eigen::VectorXd pose = Eigen::VectorXd::Zero(model_.pose_size());
-  pose.segment<3>(3) = MatrixToEuler(EulerOrder::kYXZ, camera_from_model_rotation);
-  skinner_.SetPose(pose);
-
-  // Root translation moves every point by the same vector (skinning.h).
-  if (present(torso)) {
-    skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
-    pose.head<3>() = *features->positions_in_camera[torso] - landmarks_.segment<3>(3 * torso);
-    return pose;
-  }
-  const int pixels = segmenter_.SegmentStandingPerson(points_, floor, &mask_);
-  if (pixels == 0) ThrowInputError(source, "no standing person found to start tracking from");
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (int y = 0; y < mask_.height(); ++y) {
-    for (int x = 0; x < mask_.width(); ++x) {
-      if (mask_(x, y) != 0) centroid += points_.points()(x, y).cast<double>();
-    }
-  }
-  centroid /= pixels;
-  centroid += options_.surface_to_centre_depth_m * centroid.normalized();
-  skinner_.PoseVertices(posed_);
-  Eigen::Vector3d model_centroid = Eigen::Vector3d::Zero();
-  for (int i = 0; i < model_.num_vertices(); ++i) model_centroid += posed_.segment<3>(3 * i);
-  model_centroid /= model_.num_vertices();
-  pose.head<3>() = centroid - model_centroid;
-  // A person stands on the floor: the rest pose's soles go there. The mask's centroid is high,
-  // as segmentation cuts the floor's noise band, and the feet, out of it, and in the solve only
-  // the head's outline holds the body's height (the soles' outline is not matched, see
-  // floor_contour_margin_m).
-  if (floor && on_floor) {
-    double lowest = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < model_.num_vertices(); ++i) {
-      const Eigen::Vector3d p = posed_.segment<3>(3 * i) + pose.head<3>();
-      lowest = std::min(lowest, static_cast<double>(floor_.HeightOf(p.cast<float>())));
-    }
-    pose.head<3>() -= lowest * up;
-  }
-  return pose;
 }
 
 void Tracker::GateFeatures(const FeatureObservations* features, bool gate) {
@@ -674,11 +597,16 @@ double Tracker::RecentMedian(const std::vector<double>& ring) {
 
 std::string Tracker::FailureReason() const {
   if (summary_.overlap < options_.min_overlap) return "overlap below min_overlap";
-  if (summary_.discrepancy_m > options_.max_discrepancy_m)
+  // Judged against what the recent frames' poses explained with this shape, so that a subject
+  // far from the current shape (loose clothes, a heavy body) is not a failure in every frame;
+  // the absolute limit holds only until a frame has set that baseline, and not on the first
+  // frame (it sets it, and has no previous pose to recover from).
+  if (recent_median_ > 0) {
+    if (summary_.discrepancy_m > options_.failure_discrepancy_ratio * recent_median_)
+      return "depth discrepancy jumped above the recent frames'";
+  } else if (history_ > 0 && summary_.discrepancy_m > options_.max_discrepancy_m) {
     return "depth discrepancy above max_discrepancy_m";
-  if (recent_median_ > 0 &&
-      summary_.discrepancy_m > options_.failure_discrepancy_ratio * recent_median_)
-    return "depth discrepancy jumped above the recent frames'";
+  }
   if (recent_uncovered_ > 0 && 1 - summary_.coverage > options_.min_uncovered_fraction &&
       1 - summary_.coverage > options_.failure_uncovered_ratio * recent_uncovered_)
     return "person pixels the model misses jumped above the recent frames'";
@@ -816,7 +744,8 @@ bool Tracker::TryArmHypotheses(const Image<std::uint16_t>& depth, double depth_s
       for (int i = 0; i < model_.num_vertices(); i += options_.seed_vertex_stride)
         seeds_.push_back(posed_.segment<3>(3 * i).cast<float>());
     }
-    segmenter_.SegmentFromSeeds(points_, floor, seeds_, &reach_mask_);
+    segmenter_.SegmentFromSeeds(points_, floor, seeds_, &reach_mask_,
+                                track_moving_ ? &background_m_ : nullptr);
     UniteMask(best_attempt_.mask, reach_mask_);
     mask_ = reach_mask_;
     RenderPose(pose);
@@ -972,8 +901,16 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
                                    const std::string& source) {
   Eigen::VectorXd pose;
   if (history_ == 0) {
-    pose = TrackFirstFrame(depth, depth_scale, camera, features, source,
-                           InitialPose(depth, depth_scale, camera, features, source));
+    std::optional<Eigen::VectorXd> start =
+        StartPose(depth, depth_scale, camera, features, source, options_.start_on_floor);
+    if (!start) {
+      // Nobody in view (yet): the frame is lost, and the next one looks again.
+      summary_ = TrackerSummary();
+      summary_.person_found = false;
+      summary_.failure_reason = "no person found";
+      return UprightPose(Eigen::Vector3d::UnitX());
+    }
+    pose = TrackFirstFrame(depth, depth_scale, camera, features, source, *start);
     // The soles on the floor are the better start for a person standing still, not always for
     // one in mid-stride: the start from the blob's centroid alone is tracked too, and the better
     // by depth discrepancy kept (in first_frame_attempt_: TrackFirstFrame's own choices use
@@ -982,7 +919,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       KeepTheBetter(first_frame_attempt_, pose, [&] {
         return TrackFirstFrame(
             depth, depth_scale, camera, features, source,
-            StartPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
+            *StartPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
       });
     }
   } else {
@@ -1132,7 +1069,8 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
       if (position) seeds_.push_back(position->cast<float>());
   }
   const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
-  summary_.mask_pixels = segmenter_.SegmentFromSeeds(points_, floor, seeds_, &mask_);
+  summary_.mask_pixels = segmenter_.SegmentFromSeeds(points_, floor, seeds_, &mask_,
+                                                     track_moving_ ? &background_m_ : nullptr);
   if (summary_.mask_pixels == 0)
     summary_.mask_pixels = segmenter_.SegmentStandingPerson(points_, floor, &mask_);
   contour_extractor_.Extract(points_.depth_m(), mask_, &depth_contour_);

@@ -14,6 +14,7 @@
 // every per-frame buffer and reuses it: after the first frame no loop allocates.
 #include <cstdint>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -34,6 +35,37 @@
 #include "vision/person_segmentation.h"
 
 namespace bodies {
+
+// The seedless start (Tracker::FindPerson): which depth region of the frame is the person. Each
+// region of a plausible size (PersonSegmenter::LabelBlobs) is explained by the body, placed
+// upright on it in a few arm poses and rendered; a region's score is the best silhouette IoU
+// of those renders plus motion_weight times its share of pixels in front of the static
+// background (what moved over the sequence). Chairs, walls and boxes explain badly and never
+// move; docs/2026-12-19-person-detection.md has the measurements.
+struct PersonSearchOptions {
+  // Regions smaller than this share of the image are not scored (600 px at 640x480; a person
+  // 4.5 m away covers about 8000).
+  double min_pixel_fraction = 0.002;
+  // Regions taller or wider than any body pose are not scored: the Psi pose's hands are 2.3 m
+  // high and the T-pose spans 1.9 m.
+  float max_extent_m = 2.6f;
+  // At most this many regions (the largest plausible ones) are scored with the body.
+  int max_candidates = 8;
+  // Both upper arms at these elevations above horizontal (frontal plane): hanging at ease, the
+  // A-pose, the T-pose, raised in a V (the Psi pose's upper arms are level, as the T-pose's).
+  std::vector<double> arm_elevations_rad = {-1.396, -0.785, 0.0, 0.785};
+  double motion_weight = 1.0;
+  // No region scoring below this is a person (a body explains a person's region with an IoU of
+  // 0.5-0.8 before any tracking; a chair's or a box's stays below 0.3).
+  double min_score = 0.35;
+  // A region whose lowest point is within this of the floor stands on it (the segmentation cuts
+  // the floor's noise band and the soles with it; a far floor is noisy).
+  float on_floor_m = 0.3f;
+  // Among regions within this of the best score, the nearest is the person: a second person
+  // behind the first explains about as well.
+  double tie_score = 0.1;
+  void Check() const;  // throws InputError
+};
 
 struct TrackerOptions {
   PoseProblemOptions problem;              // term weights (surface 1, contour 1.9e-5, ...)
@@ -265,6 +297,7 @@ struct TrackerOptions {
   // so the person's outline there is the cut, not the body, and matching the soles to it pulls
   // the feet up (MakeHuman fits came out up to 5 cm short). 0 disables.
   double floor_contour_margin_m = 0.08;
+  PersonSearchOptions search;
   NormalOptions normals;
   // The seedless start must accept a person in the model's rest A-pose: the default model's
   // fingertips span about 1.3 m, beyond SegmentationOptions' 1.2 m width limit.
@@ -288,6 +321,8 @@ struct TrackerSummary {
   int iterations = 0;     // LM trial steps over all solves
   SolverTermination termination = SolverTermination::kMaxIterations;  // of the last solve
   int mask_pixels = 0;
+  // The seedless start found no person in the frame (nothing else in the summary is set).
+  bool person_found = true;
   bool swapped_landmarks = false;  // the features' left/right labels were swapped (facing away)
   // Mean truncated depth error over the pixels the render or the person mask covers (metres).
   double discrepancy_m = 0;
@@ -328,6 +363,30 @@ class Tracker {
   Eigen::VectorXd InitialPose(const Image<std::uint16_t>& depth, double depth_scale,
                               const PinholeCamera& camera, const FeatureObservations* features,
                               const std::string& source = "depth image");
+
+  // The seedless start's choice in a frame (PersonSearchOptions): the region, its score, and a
+  // first pose on it; found = false when no region scores min_score. stature_m: the region's
+  // top above the floor scaled by the body's own crown-to-top ratio in the chosen pose, when the
+  // region stands on the floor and is not cut by the image's top; else 0. Leaves
+  // person_mask() at the region.
+  struct PersonStart {
+    bool found = false;
+    Eigen::VectorXd pose;
+    PersonBlob blob;
+    double score = 0, iou = 0;
+    double stature_m = 0;
+    // Every region scored, in LabelBlobs' order (largest first): its score and IoU.
+    struct Region {
+      PersonBlob blob;
+      double score = 0, iou = 0;
+    };
+    std::vector<Region> regions;
+  };
+  PersonStart FindPerson(const Image<std::uint16_t>& depth, double depth_scale,
+                         const PinholeCamera& camera, const std::string& source = "depth image");
+  // The static scene of the sequence (StaticBackground::depth_m) for FindPerson's motion
+  // evidence; an empty image forgets it.
+  void SetBackground(const Image<float>& background_m) { background_m_ = background_m; }
 
   // The pose of this frame. features: in model.landmarks order, or null. previous_pose: the
   // previous frame's pose (or InitialPose); with_smoothness: apply Eq. (8) towards it.
@@ -499,10 +558,27 @@ class Tracker {
   Eigen::VectorXd TrackFirstFrame(const Image<std::uint16_t>& depth, double depth_scale,
                                   const PinholeCamera& camera, const FeatureObservations* features,
                                   const std::string& source, Eigen::VectorXd pose);
-  // InitialPose, with the rest pose's soles on the floor plane (when found) only if on_floor.
-  Eigen::VectorXd StartPose(const Image<std::uint16_t>& depth, double depth_scale,
-                            const PinholeCamera& camera, const FeatureObservations* features,
-                            const std::string& source, bool on_floor);
+  // InitialPose, with the rest pose's soles on the floor plane (when found) only if on_floor;
+  // nullopt when no feature places the torso and FindPerson finds no person.
+  std::optional<Eigen::VectorXd> StartPose(const Image<std::uint16_t>& depth, double depth_scale,
+                                           const PinholeCamera& camera,
+                                           const FeatureObservations* features,
+                                           const std::string& source, bool on_floor);
+  // Zero joint angles, the root upright (model +Y along the floor normal, or -y without a
+  // floor) with the model's +X (the person's left) along `left` made horizontal.
+  Eigen::VectorXd UprightPose(Eigen::Vector3d left) const;
+  // FindPerson on the frame Preprocess left in points_ (floor_ set).
+  PersonStart SearchPerson();
+  // `pose` (upright, facing the camera) moved onto `blob`: its centroid behind the region's by
+  // surface_to_centre_depth_m, its soles on the floor when the region stands on it, else its top
+  // at the region's top when the image's bottom cuts the region, else its lowest point at the
+  // region's. Poses the skinner there.
+  void PlaceOnBlob(const PersonBlob& blob, bool use_floor, Eigen::VectorXd& pose);
+  Image<float> background_m_;
+  // The person was found moving against the background (most of the start region in front of
+  // it): their mask is then kept apart from the static scene they walk past.
+  bool track_moving_ = false;
+  std::vector<PersonBlob> blobs_;
   // Hypotheses are compared on one person mask, the union of the masks their own tracking
   // segmented: each attempt segments from its own pose, and a raised arm is a depth region of
   // its own, so a pose that lost the arm leaves the arm's data out of its mask as well and is not

@@ -8,6 +8,7 @@ bodies_library(vision
     organized_points.cc
     person_segmentation.cc
     region_gradient.cc
+    static_background.cc
   DEPS bodies::core OpenCV::imgproc
   PRIVATE_DEPS OpenCV::imgcodecs)
 

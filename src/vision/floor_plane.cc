@@ -29,6 +29,8 @@ void FloorPlaneOptions::Check() const {
   }
   if (!(inlier_distance_m > 0.0f))
     ThrowInputError("floor options", "inlier_distance_m must be > 0");
+  if (!(below_floor_m > 0.0f && max_below_fraction >= 0.0f && max_below_fraction <= 1.0f))
+    ThrowInputError("floor options", "below_floor_m > 0 and max_below_fraction in [0, 1]");
   if (ransac_iterations < 1 || sample_stride_px < 1 || refine_stride_px < 1 ||
       refine_iterations < 0 || min_inliers < 3) {
     ThrowInputError(
@@ -98,11 +100,16 @@ FloorPlane FloorPlaneFinder::Find(const OrganizedPoints& points) {
     const float offset = -normal.dot(p0);
     if (offset < options_.min_camera_height_m || offset > options_.max_camera_height_m) continue;
     int score = 0;
+    int below = 0;
     for (int i = 0; i < samples; ++i) {
       const float distance = normal.x() * sample_x_[i] + normal.y() * sample_y_[i] +
                              normal.z() * sample_z_[i] + offset;
       score += std::abs(distance) <= band ? 1 : 0;
+      below += distance < -options_.below_floor_m ? 1 : 0;
     }
+    // The floor is the lowest large plane: one with the scene below it is a table, a seat or,
+    // in frames whose background was removed, a person's shoulders or raised forearms.
+    if (below > options_.max_below_fraction * samples) continue;
     if (score > best_score) {
       best_score = score;
       best.normal_in_camera = normal;

@@ -36,6 +36,10 @@ struct FloorPlaneOptions {
   int refine_stride_px = 2;
   // A floor needs at least this many inlier pixels (at full resolution).
   int min_inliers = 3000;
+  // ... and at most max_below_fraction of the points more than below_floor_m below it (beyond
+  // the noise band of a far floor): nothing but reflections and outliers lies under a floor.
+  float below_floor_m = 0.15f;
+  float max_below_fraction = 0.05f;
   std::uint32_t seed = 1;
 
   void Check() const;  // throws InputError

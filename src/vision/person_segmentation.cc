@@ -1,9 +1,11 @@
 #include "vision/person_segmentation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "core/error.h"
+#include "vision/static_background.h"
 
 namespace bodies {
 namespace {
@@ -41,7 +43,8 @@ PersonSegmenter::PersonSegmenter(const SegmentationOptions& options) : options_(
   options_.Check();
 }
 
-void PersonSegmenter::MarkEligible(const OrganizedPoints& points, const FloorPlane* floor) {
+void PersonSegmenter::MarkEligible(const OrganizedPoints& points, const FloorPlane* floor,
+                                   const Image<float>* background_m) {
   const int width = points.width();
   const int height = points.height();
   if (eligible_.width() != width || eligible_.height() != height) {
@@ -51,15 +54,21 @@ void PersonSegmenter::MarkEligible(const OrganizedPoints& points, const FloorPla
   labels_.Fill(0);
   queue_.reserve(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
   const bool remove_floor = floor != nullptr && floor->found();
+  const bool has_background = background_m != nullptr && background_m->width() == width &&
+                              background_m->height() == height;
   for (int y = 0; y < height; ++y) {
     const float* z_row = points.depth_m().row(y);
     const Eigen::Vector3f* p_row = points.points().row(y);
     std::uint8_t* e_row = eligible_.row(y);
+    const float* b_row = has_background ? background_m->row(y) : nullptr;
     for (int x = 0; x < width; ++x) {
       bool eligible = z_row[x] > 0.0f;
       if (eligible && remove_floor)
         eligible = floor->HeightOf(p_row[x]) > options_.floor_distance_m;
       e_row[x] = eligible ? 1 : 0;
+      if (eligible && b_row != nullptr && b_row[x] > 0.0f &&
+          z_row[x] < b_row[x] - StaticBackground::kForegroundMarginM)
+        e_row[x] = 2;
     }
   }
 }
@@ -80,7 +89,8 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
     const float z = depth[index];
     const float threshold = ContinuityThreshold(options_, z);
     const auto accept = [&](std::int32_t neighbour, float max_jump) {
-      if (labels[neighbour] != 0 || eligible[neighbour] == 0) return;
+      // Eligible pixels in front of the background (2) and the rest (1) are never joined.
+      if (labels[neighbour] != 0 || eligible[neighbour] != eligible[index]) return;
       if (std::abs(depth[neighbour] - z) > max_jump) return;
       if (!InsideBox(cloud[neighbour], box_min, box_max)) return;
       labels[neighbour] = label;
@@ -117,9 +127,11 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
 
 int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const FloorPlane* floor,
                                       std::span<const Eigen::Vector3f> seeds_in_camera,
-                                      Image<std::uint8_t>* mask) {
+                                      Image<std::uint8_t>* mask,
+                                      const Image<float>* background_m) {
   BODIES_CHECK(mask != nullptr, "null output");
-  MarkEligible(points, floor);
+  MarkEligible(points, floor, background_m);
+  const bool has_background = background_m != nullptr && background_m->size() == labels_.size();
   const PinholeCamera& camera = points.camera();
   constexpr float kInfinity = std::numeric_limits<float>::infinity();
   Eigen::Vector3f box_min = Eigen::Vector3f::Constant(kInfinity);
@@ -135,6 +147,9 @@ int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const Floor
     const auto y = static_cast<int>(std::lround(pixel.y()));
     if (!points.depth_m().InBounds(x, y)) continue;
     if (eligible_(x, y) == 0 || labels_(x, y) != 0) continue;
+    // A moving person's seeds that land on the static scene (a wall right behind them) do not
+    // seed it.
+    if (has_background && eligible_(x, y) != 2) continue;
     if (std::abs(points.depth_m()(x, y) - seed.z()) > options_.seed_depth_tolerance_m) continue;
     labels_(x, y) = kLabel;
     queue_.push_back(y * points.width() + x);
@@ -154,6 +169,113 @@ int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const Floor
   return count;
 }
 
+int PersonSegmenter::LabelAll(const OrganizedPoints& points) {
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
+  const Eigen::Vector3f no_min = Eigen::Vector3f::Constant(-kInfinity);
+  const Eigen::Vector3f no_max = Eigen::Vector3f::Constant(kInfinity);
+  int next_label = 1;
+  for (int y = 0; y < points.height(); ++y) {
+    for (int x = 0; x < points.width(); ++x) {
+      if (eligible_(x, y) == 0 || labels_(x, y) != 0) continue;
+      labels_(x, y) = next_label;
+      queue_.push_back(y * points.width() + x);
+      Grow(points, next_label, no_min, no_max);
+      ++next_label;
+    }
+  }
+  return next_label;
+}
+
+void PersonSegmenter::LabelBlobs(const OrganizedPoints& points, const FloorPlane* floor,
+                                 const Image<float>* background_m, int min_pixels,
+                                 std::vector<PersonBlob>* blobs) {
+  BODIES_CHECK(blobs != nullptr, "null output");
+  MarkEligible(points, floor, background_m);
+  const int labels = LabelAll(points);
+  const int width = points.width();
+  const int height = points.height();
+  // The data bounds: Kinect v1 and others leave border columns or rows without depth.
+  int x0 = width, x1 = -1, y0 = height, y1 = -1;
+  for (int y = 0; y < height; ++y) {
+    const float* z_row = points.depth_m().row(y);
+    for (int x = 0; x < width; ++x) {
+      if (z_row[x] <= 0.0f) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  const bool has_floor = floor != nullptr && floor->found();
+  const Eigen::Vector3f up =
+      has_floor ? floor->normal_in_camera : Eigen::Vector3f(0.0f, -1.0f, 0.0f);
+  const Eigen::Vector3f lateral = (Eigen::Vector3f::UnitX() - up.x() * up).normalized();
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
+  std::vector<PersonBlob> all(static_cast<std::size_t>(std::max(labels - 1, 0)));
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    all[i].label = static_cast<int>(i) + 1;
+    all[i].min_height_m = all[i].min_lateral_m = kInfinity;
+    all[i].max_height_m = all[i].max_lateral_m = -kInfinity;
+  }
+  for (int y = 0; y < height; ++y) {
+    const std::int32_t* l_row = labels_.row(y);
+    const Eigen::Vector3f* p_row = points.points().row(y);
+    for (int x = 0; x < width; ++x) {
+      if (l_row[x] == 0) continue;
+      PersonBlob& blob = all[static_cast<std::size_t>(l_row[x] - 1)];
+      const Eigen::Vector3f& p = p_row[x];
+      const float h = has_floor ? floor->HeightOf(p) : up.dot(p);
+      const float s = lateral.dot(p);
+      ++blob.pixels;
+      blob.centroid_px += Eigen::Vector2d(x, y);
+      blob.centroid_in_camera += p.cast<double>();
+      blob.min_height_m = std::min(blob.min_height_m, h);
+      blob.max_height_m = std::max(blob.max_height_m, h);
+      blob.min_lateral_m = std::min(blob.min_lateral_m, s);
+      blob.max_lateral_m = std::max(blob.max_lateral_m, s);
+      blob.on_top += y <= y0;
+      blob.on_bottom += y >= y1;
+      blob.on_left += x <= x0;
+      blob.on_right += x >= x1;
+      if (eligible_(x, y) == 2) ++blob.moving;
+    }
+  }
+  blobs->clear();
+  for (PersonBlob& blob : all) {
+    if (blob.pixels < min_pixels) continue;
+    blob.centroid_px /= blob.pixels;
+    blob.centroid_in_camera /= blob.pixels;
+    blobs->push_back(blob);
+  }
+  std::sort(blobs->begin(), blobs->end(),
+            [](const PersonBlob& a, const PersonBlob& b) { return a.pixels > b.pixels; });
+  // The median depth of each kept region (one pass per region over its own pixels).
+  std::vector<float> depths;
+  for (PersonBlob& blob : *blobs) {
+    depths.clear();
+    for (int y = 0; y < height; ++y) {
+      const std::int32_t* l_row = labels_.row(y);
+      const float* z_row = points.depth_m().row(y);
+      for (int x = 0; x < width; ++x)
+        if (l_row[x] == blob.label) depths.push_back(z_row[x]);
+    }
+    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+    blob.median_depth_m = depths[depths.size() / 2];
+  }
+}
+
+int PersonSegmenter::BlobMask(const PersonBlob& blob, Image<std::uint8_t>* mask) const {
+  BODIES_CHECK(mask != nullptr, "null output");
+  mask->Resize(labels_.width(), labels_.height());
+  int count = 0;
+  for (std::size_t i = 0; i < labels_.size(); ++i) {
+    const bool on = labels_.data()[i] == blob.label;
+    mask->data()[i] = on ? kMaskOn : 0;
+    count += on;
+  }
+  return count;
+}
+
 int PersonSegmenter::SegmentStandingPerson(const OrganizedPoints& points, const FloorPlane* floor,
                                            Image<std::uint8_t>* mask) {
   BODIES_CHECK(mask != nullptr, "null output");
@@ -161,19 +283,8 @@ int PersonSegmenter::SegmentStandingPerson(const OrganizedPoints& points, const 
   const int width = points.width();
   const int height = points.height();
   constexpr float kInfinity = std::numeric_limits<float>::infinity();
-  const Eigen::Vector3f no_min = Eigen::Vector3f::Constant(-kInfinity);
-  const Eigen::Vector3f no_max = Eigen::Vector3f::Constant(kInfinity);
   // Label every blob; label k lives in blobs_[k - 1].
-  int next_label = 1;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      if (eligible_(x, y) == 0 || labels_(x, y) != 0) continue;
-      labels_(x, y) = next_label;
-      queue_.push_back(y * width + x);
-      Grow(points, next_label, no_min, no_max);
-      ++next_label;
-    }
-  }
+  const int next_label = LabelAll(points);
   const bool has_floor = floor != nullptr && floor->found();
   const Eigen::Vector3f up =
       has_floor ? floor->normal_in_camera : Eigen::Vector3f(0.0f, -1.0f, 0.0f);

@@ -3,8 +3,9 @@
 // Person mask in a cluttered scene, without a proprietary user mask: floor points are removed,
 // then the person is the region of depth-continuous pixels grown from seeds (the previous
 // pose's vertices, or the landmarks), optionally kept inside a 3D box around the seeds. For the
-// first frame without landmarks, SegmentStandingPerson picks the human-sized blob nearest the
-// image centre.
+// first frame without landmarks, LabelBlobs splits the frame into depth-continuous regions and
+// measures the evidence each one gives (height above the floor, extent, image borders, motion
+// against a static background); pipeline/person_finder.h chooses among them with a body.
 
 #include <cstdint>
 #include <span>
@@ -50,6 +51,29 @@ struct SegmentationOptions {
   void Check() const;  // throws InputError
 };
 
+// One depth-continuous, non-floor region of a frame (LabelBlobs) and what it says about being a
+// person. Heights are above the floor plane, or, without a floor, along the rough up (-y) from
+// the camera's centre (only differences of heights then mean anything).
+struct PersonBlob {
+  int label = 0;  // in PersonSegmenter::labels()
+  int pixels = 0;
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
+  Eigen::Vector3d centroid_in_camera = Eigen::Vector3d::Zero();
+  double median_depth_m = 0;
+  float min_height_m = 0, max_height_m = 0;    // along up
+  float min_lateral_m = 0, max_lateral_m = 0;  // across the view, perpendicular to up
+  // Pixels on the frame's data bounds (the rows and columns that hold any depth: Kinect v1
+  // leaves a few columns empty): the region is cut by the image there.
+  int on_top = 0, on_bottom = 0, on_left = 0, on_right = 0;
+  // Pixels nearer than the static background by more than StaticBackground::kForegroundMarginM
+  // (0 without a background): what moves over the sequence. A region is all moving or all not.
+  int moving = 0;
+  float height_extent() const { return max_height_m - min_height_m; }
+  float lateral_extent() const { return max_lateral_m - min_lateral_m; }
+  double moving_fraction() const { return pixels > 0 ? static_cast<double>(moving) / pixels : 0; }
+  bool cut_at_bottom() const { return on_bottom > 0; }
+};
+
 // Mask convention: 255 = person, 0 = not person (OpenCV's binary masks).
 class PersonSegmenter {
  public:
@@ -57,8 +81,11 @@ class PersonSegmenter {
 
   // Grows the person from the seeds (camera-frame points). `floor` may be null or not found
   // (no floor removal). Returns the pixel count of the mask; 0 when no seed lands on data.
+  // With `background_m` (StaticBackground; may be null or empty), only pixels in front of it
+  // are seeded, and they are never joined to the rest (MarkEligible): a moving person's mask.
   int SegmentFromSeeds(const OrganizedPoints& points, const FloorPlane* floor,
-                       std::span<const Eigen::Vector3f> seeds_in_camera, Image<std::uint8_t>* mask);
+                       std::span<const Eigen::Vector3f> seeds_in_camera, Image<std::uint8_t>* mask,
+                       const Image<float>* background_m = nullptr);
 
   // Seedless: of the non-floor depth-connected blobs of human size (top between
   // min_person_height_m and max_person_height_m above the floor, narrower than
@@ -68,9 +95,23 @@ class PersonSegmenter {
   int SegmentStandingPerson(const OrganizedPoints& points, const FloorPlane* floor,
                             Image<std::uint8_t>* mask);
 
+  // Every non-floor depth-continuous region of at least min_pixels pixels, largest first, with
+  // its evidence. `background_m` (may be null or empty): the static scene's depth per pixel
+  // (StaticBackground), 0 where unknown. labels() holds the regions until the next call.
+  void LabelBlobs(const OrganizedPoints& points, const FloorPlane* floor,
+                  const Image<float>* background_m, int min_pixels, std::vector<PersonBlob>* blobs);
+  // The mask (255 on the region) of a LabelBlobs region; returns its pixel count.
+  int BlobMask(const PersonBlob& blob, Image<std::uint8_t>* mask) const;
+  const Image<std::int32_t>& labels() const { return labels_; }
+
  private:
-  // eligible_(x, y) = 1 where the pixel has data and is not floor.
-  void MarkEligible(const OrganizedPoints& points, const FloorPlane* floor);
+  // Labels every eligible region in labels_ (1, 2, ...); returns the number of labels + 1.
+  int LabelAll(const OrganizedPoints& points);
+  // eligible_(x, y) = 1 where the pixel has data and is not floor, 2 where it is also in front
+  // of `background_m` (may be null) by StaticBackground::kForegroundMarginM: regions never
+  // join pixels of the two kinds, so a moving person is cut from the wall they walk along.
+  void MarkEligible(const OrganizedPoints& points, const FloorPlane* floor,
+                    const Image<float>* background_m = nullptr);
   // Region growing (4-connected, depth-continuous, eligible, inside the box) from the pixels
   // already in queue_, labelling them `label` in labels_. Returns the region's pixel count.
   int Grow(const OrganizedPoints& points, int label, const Eigen::Vector3f& box_min,
