@@ -9,6 +9,7 @@
 #include "measure/measurements.h"
 #include "model/skinning.h"
 #include "pipeline/modeler.h"
+#include "pipeline/site_visibility.h"
 #include "solve/shape_solver.h"
 #include "vision/depth_contour.h"
 #include "vision/floor_plane.h"
@@ -262,6 +263,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
 
   Image<std::uint16_t> depth;
   Eigen::VectorXd joints;
+  Eigen::VectorXd posed;
+  // Which measurement sites the frames show, on the start shape's body (a site's vertices hardly
+  // change with the shape).
+  SiteVisibility sites(model, result.start_shape, MeasureBody(model, result.start_shape));
   std::vector<ContourCorrespondence> outline_matches;
   const int passes = offline ? fit.offline_passes : 1;
   double modeling_ms = 0;
@@ -285,7 +290,11 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera,
                                      landmarks ? &features : nullptr, source);
       frame.summary = tracker.summary();
-      frame.top_cut = ReachesTopEdge(tracker.person_mask());
+      frame.top_cut = frame.summary.person_found && ReachesTopEdge(tracker.person_mask());
+      if (frame.summary.person_found) {
+        tracker.skinner().PoseVertices(posed);
+        sites.AddFrame(posed, info.camera);
+      }
       result.frames_top_cut += frame.top_cut;
       tracker.skinner().LandmarkJacobians(joints, nullptr, nullptr);
       frame.joints_camera.resize(model.landmarks.size());
@@ -353,6 +362,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   if (!offline && !track_only && fit.final_shape_from_all_frames && modeler.num_frames() > 0)
     shape = modeler.SolveOverAllFrames();
   result.shape = shape;
+  for (const char* name : {"upper_arm", "thigh", "chest", "waist", "hips", "height"}) {
+    const std::string reason = sites.UnavailableReason(name);
+    if (!reason.empty()) result.unavailable[name] = reason;
+  }
   if (result.frames_top_cut > kTopCutWarningFraction * count) {
     char text[256];
     std::snprintf(text, sizeof(text),

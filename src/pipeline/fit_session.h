@@ -13,6 +13,7 @@
 // Frames are streamed from disk (one depth frame in memory at a time, each pass re-reads them);
 // only the per-frame results (poses, joints, summaries: ~1 KB a frame) are kept.
 #include <functional>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -62,6 +63,9 @@ struct FitResult {
   // What the user should know about the result's reliability (one sentence each): the person
   // cut by the image's top edge in more than kTopCutWarningFraction of the frames.
   std::vector<std::string> warnings;
+  // Measurements (MeasurementsToJson's names) whose site no frame showed, with the reason
+  // (SiteVisibility): reported unavailable, not extrapolated.
+  std::map<std::string, std::string> unavailable;
 };
 
 inline constexpr double kTopCutWarningFraction = 0.05;

@@ -89,9 +89,6 @@ void TrackerOptions::Check() const {
   for (const double a : recovery_arm_elevations_rad)
     require(std::isfinite(a) && std::abs(a) <= M_PI / 2,
             "recovery_arm_elevations_rad must be in [-pi/2, pi/2]");
-  for (const double a : first_frame_arm_elevations_rad)
-    require(std::isfinite(a) && std::abs(a) <= M_PI / 2,
-            "first_frame_arm_elevations_rad must be in [-pi/2, pi/2]");
   for (const double a : recovery_arm_forward_rad)
     require(std::isfinite(a) && std::abs(a) <= M_PI,
             "recovery_arm_forward_rad must be in [-pi, pi]");
@@ -884,14 +881,6 @@ Eigen::VectorXd Tracker::TrackFirstFrame(const Image<std::uint16_t>& depth, doub
     Eigen::VectorXd rest = pose;
     rest.tail(rest.size() - 6).setZero();
     KeepTheBetter(best_attempt_, pose, [&] { return track_from(rest); });
-  }
-  // ... and from that root with both arms hanging at each of these elevations: the rest
-  // pose's arms are half raised, and a person standing at ease holds them down.
-  for (const double elevation : options_.first_frame_arm_elevations_rad) {
-    Eigen::VectorXd start = pose;
-    start.tail(start.size() - 6).setZero();
-    if (!SetArm(0, {elevation, false}, start) || !SetArm(1, {elevation, false}, start)) break;
-    KeepTheBetter(best_attempt_, pose, [&] { return track_from(start); });
   }
   return pose;
 }

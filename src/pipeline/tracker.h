@@ -39,9 +39,10 @@ namespace bodies {
 // The seedless start (Tracker::FindPerson): which depth region of the frame is the person. Each
 // region of a plausible size (PersonSegmenter::LabelBlobs) is explained by the body, placed
 // upright on it in a few arm poses and rendered; a region's score is the best silhouette IoU
-// of those renders plus motion_weight times its share of pixels in front of the static
-// background (what moved over the sequence). Chairs, walls and boxes explain badly and never
-// move; docs/2026-12-19-person-detection.md has the measurements.
+// of those renders times 1 + motion_weight times its share of pixels in front of the static
+// background (what moved over the sequence; the moving arm of a person standing still explains
+// little and stays below their body). Chairs, walls and boxes explain badly and never move;
+// docs/2026-12-19-person-detection.md has the measurements.
 struct PersonSearchOptions {
   // Regions smaller than this share of the image are not scored (600 px at 640x480; a person
   // 4.5 m away covers about 8000).
@@ -51,12 +52,13 @@ struct PersonSearchOptions {
   float max_extent_m = 2.6f;
   // At most this many regions (the largest plausible ones) are scored with the body.
   int max_candidates = 8;
-  // Both upper arms at these elevations above horizontal (frontal plane): hanging at ease, the
-  // A-pose, the T-pose, raised in a V (the Psi pose's upper arms are level, as the T-pose's).
+  // The rest pose, and both upper arms at these elevations above horizontal (frontal plane):
+  // hanging at ease, the A-pose, the T-pose, raised in a V (the Psi pose's upper arms are level,
+  // as the T-pose's).
   std::vector<double> arm_elevations_rad = {-1.396, -0.785, 0.0, 0.785};
   double motion_weight = 1.0;
   // No region scoring below this is a person (a body explains a person's region with an IoU of
-  // 0.5-0.8 before any tracking; a chair's or a box's stays below 0.3).
+  // 0.4-0.8 before any tracking; a chair's or a box's stays below 0.3).
   double min_score = 0.35;
   // A region whose lowest point is within this of the floor stands on it (the segmentation cuts
   // the floor's noise band and the soles with it; a far floor is noisy).
@@ -270,14 +272,6 @@ struct TrackerOptions {
   // turns started lost (first-frame joint error 5.3 / 18.6 / 5.3 cm on the default turn 11 /
   // MakeHuman turn 11 / turn 7; 3.8 / 4.9 / 1.7 cm retracked).
   bool first_frame_rest_retrack = true;
-  // ... and once more from that root for each of these elevations (above horizontal, in the
-  // frontal plane) of both upper arms, the other joints at rest, keeping the best again: the rest
-  // pose's arms are half raised, and a person standing at ease lets them hang. The CMU walk 12_02
-  // (eval_tracking.sh, depth only) started with the hands 16-38 cm off and a first-frame joint
-  // error of 5.9 / 10.2 cm (default / MakeHuman, neutral prior); from arms hanging at 80 degrees
-  // below horizontal, 4.0 / 4.3 cm with the hands within 5 cm (2.0 / 3.3 cm with
-  // start_on_floor). Empty: no such start.
-  std::vector<double> first_frame_arm_elevations_rad = {-1.396};
   // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
   // match d pixels away and a surface match d metres from its plane, so that a few far matches
   // (a limb matched to the wrong edge) cannot outweigh the prior and the rest of the body.
@@ -552,9 +546,9 @@ class Tracker {
   // `pose` and its buffers are restored from `saved`. The frame's time is the sum of both.
   template <typename Track>
   void KeepTheBetter(Attempt& saved, Eigen::VectorXd& pose, Track&& track);
-  // The first frame tracked from `pose` (InitialPose), again from the root it found with the
-  // joints at rest (first_frame_rest_retrack) and with the arms hanging
-  // (first_frame_arm_elevations_rad); the best by depth discrepancy is returned, its data kept.
+  // The first frame tracked from `pose` (InitialPose), and again from the root it found with the
+  // joints at rest (first_frame_rest_retrack); the better by depth discrepancy is returned, its
+  // data kept.
   Eigen::VectorXd TrackFirstFrame(const Image<std::uint16_t>& depth, double depth_scale,
                                   const PinholeCamera& camera, const FeatureObservations* features,
                                   const std::string& source, Eigen::VectorXd pose);

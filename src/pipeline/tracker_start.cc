@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "core/error.h"
 #include "core/rotation.h"
@@ -35,6 +36,9 @@ void PersonSearchOptions::Check() const {
         max_candidates > 0 && motion_weight >= 0 && min_score >= 0 && on_floor_m >= 0 &&
         tie_score >= 0))
     ThrowInputError("person search options", "sizes, counts and weights must be positive");
+  for (const double a : arm_elevations_rad)
+    if (!(std::abs(a) <= std::numbers::pi / 2))
+      ThrowInputError("person search options", "arm_elevations_rad must be in [-pi/2, pi/2]");
 }
 
 Eigen::VectorXd Tracker::UprightPose(Eigen::Vector3d left) const {
@@ -148,7 +152,8 @@ Tracker::PersonStart Tracker::SearchPerson() {
   const int height = points_.height();
   const int min_pixels = std::max(
       1, static_cast<int>(std::lround(options_.search.min_pixel_fraction * width * height)));
-  segmenter_.LabelBlobs(points_, floor, &background_m_, min_pixels, &blobs_);
+  segmenter_.LabelBlobs(points_, floor, &background_m_, min_pixels, options_.search.max_extent_m,
+                        &blobs_);
   const Image<std::int32_t>& labels = segmenter_.labels();
   const Eigen::VectorXd upright = UprightPose(Eigen::Vector3d::UnitX());
   struct Scored {
@@ -165,10 +170,13 @@ Tracker::PersonStart Tracker::SearchPerson() {
       continue;
     Scored s;
     s.blob = b;
-    for (const double elevation : options_.search.arm_elevations_rad) {
+    const std::size_t arms = options_.search.arm_elevations_rad.size();
+    for (std::size_t a = 0; a <= arms; ++a) {  // a == arms: the rest pose
       Eigen::VectorXd pose = upright;
-      SetArm(0, {elevation, false}, pose);
-      SetArm(1, {elevation, false}, pose);
+      if (a < arms) {
+        const double elevation = options_.search.arm_elevations_rad[a];
+        if (!SetArm(0, {elevation, false}, pose) || !SetArm(1, {elevation, false}, pose)) continue;
+      }
       PlaceOnBlob(blob, /*use_floor=*/true, pose);
       MeshView view;
       view.vertices =
@@ -195,7 +203,7 @@ Tracker::PersonStart Tracker::SearchPerson() {
       }
     }
     if (s.pose.size() == 0) continue;
-    s.score = s.iou + options_.search.motion_weight * blob.moving_fraction();
+    s.score = s.iou * (1 + options_.search.motion_weight * blob.moving_fraction());
     scored.push_back(std::move(s));
   }
   for (const Scored& s : scored) best.regions.push_back({blobs_[s.blob], s.score, s.iou});

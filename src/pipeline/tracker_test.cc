@@ -460,7 +460,7 @@ void ExpectTheStartHelps(const char* start, const FirstFrames& f) {
 TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
   static const std::string folder = OneFrameSequence("start", 11, /*noise=*/true);
   TrackerOptions options;
-  options.first_frame_arm_elevations_rad.clear();
+  options.search.arm_elevations_rad.clear();  // the start in the rest pose
   const FirstFrames f = FirstFrameWithAndWithout(
       folder, options, [](TrackerOptions& o) { o.first_frame_rest_retrack = false; });
   ExpectTheStartHelps("retracked from the rest joints", f);  // 28.0 mm against 45.6
@@ -522,7 +522,7 @@ TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
   o.rgb = false;
   static const std::string folder = Simulated("at_ease", o);
   const FirstFrames f = FirstFrameWithAndWithout(folder, TrackerOptions{}, [](TrackerOptions& t) {
-    t.first_frame_arm_elevations_rad.clear();
+    t.search.arm_elevations_rad.clear();  // the person search tries only the rest pose's arms
   });
   ExpectTheStartHelps("from the arms hanging", f);  // 20.2 mm against 60.0
 }
@@ -650,7 +650,7 @@ TEST(Tracker, RejectsInvalidOptions) {
   options.max_surface_distance_m = 0;
   EXPECT_THROW(options.Check(), InputError);
   TrackerOptions arms;
-  arms.first_frame_arm_elevations_rad = {-2.0};  // below straight down
+  arms.search.arm_elevations_rad = {-2.0};  // below straight down
   EXPECT_THROW(arms.Check(), InputError);
 }
 

@@ -90,7 +90,8 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
     const float threshold = ContinuityThreshold(options_, z);
     const auto accept = [&](std::int32_t neighbour, float max_jump) {
       // Eligible pixels in front of the background (2) and the rest (1) are never joined.
-      if (labels[neighbour] != 0 || eligible[neighbour] != eligible[index]) return;
+      if (labels[neighbour] != 0 || eligible[neighbour] == 0) return;
+      if (split_moving_ && eligible[neighbour] != eligible[index]) return;
       if (std::abs(depth[neighbour] - z) > max_jump) return;
       if (!InsideBox(cloud[neighbour], box_min, box_max)) return;
       labels[neighbour] = label;
@@ -169,11 +170,10 @@ int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const Floor
   return count;
 }
 
-int PersonSegmenter::LabelAll(const OrganizedPoints& points) {
+int PersonSegmenter::LabelAll(const OrganizedPoints& points, int next_label) {
   constexpr float kInfinity = std::numeric_limits<float>::infinity();
   const Eigen::Vector3f no_min = Eigen::Vector3f::Constant(-kInfinity);
   const Eigen::Vector3f no_max = Eigen::Vector3f::Constant(kInfinity);
-  int next_label = 1;
   for (int y = 0; y < points.height(); ++y) {
     for (int x = 0; x < points.width(); ++x) {
       if (eligible_(x, y) == 0 || labels_(x, y) != 0) continue;
@@ -188,10 +188,9 @@ int PersonSegmenter::LabelAll(const OrganizedPoints& points) {
 
 void PersonSegmenter::LabelBlobs(const OrganizedPoints& points, const FloorPlane* floor,
                                  const Image<float>* background_m, int min_pixels,
-                                 std::vector<PersonBlob>* blobs) {
+                                 float max_extent_m, std::vector<PersonBlob>* blobs) {
   BODIES_CHECK(blobs != nullptr, "null output");
   MarkEligible(points, floor, background_m);
-  const int labels = LabelAll(points);
   const int width = points.width();
   const int height = points.height();
   // The data bounds: Kinect v1 and others leave border columns or rows without depth.
@@ -211,34 +210,61 @@ void PersonSegmenter::LabelBlobs(const OrganizedPoints& points, const FloorPlane
       has_floor ? floor->normal_in_camera : Eigen::Vector3f(0.0f, -1.0f, 0.0f);
   const Eigen::Vector3f lateral = (Eigen::Vector3f::UnitX() - up.x() * up).normalized();
   constexpr float kInfinity = std::numeric_limits<float>::infinity();
-  std::vector<PersonBlob> all(static_cast<std::size_t>(std::max(labels - 1, 0)));
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    all[i].label = static_cast<int>(i) + 1;
-    all[i].min_height_m = all[i].min_lateral_m = kInfinity;
-    all[i].max_height_m = all[i].max_lateral_m = -kInfinity;
-  }
-  for (int y = 0; y < height; ++y) {
-    const std::int32_t* l_row = labels_.row(y);
-    const Eigen::Vector3f* p_row = points.points().row(y);
-    for (int x = 0; x < width; ++x) {
-      if (l_row[x] == 0) continue;
-      PersonBlob& blob = all[static_cast<std::size_t>(l_row[x] - 1)];
-      const Eigen::Vector3f& p = p_row[x];
-      const float h = has_floor ? floor->HeightOf(p) : up.dot(p);
-      const float s = lateral.dot(p);
-      ++blob.pixels;
-      blob.centroid_px += Eigen::Vector2d(x, y);
-      blob.centroid_in_camera += p.cast<double>();
-      blob.min_height_m = std::min(blob.min_height_m, h);
-      blob.max_height_m = std::max(blob.max_height_m, h);
-      blob.min_lateral_m = std::min(blob.min_lateral_m, s);
-      blob.max_lateral_m = std::max(blob.max_lateral_m, s);
-      blob.on_top += y <= y0;
-      blob.on_bottom += y >= y1;
-      blob.on_left += x <= x0;
-      blob.on_right += x >= x1;
-      if (eligible_(x, y) == 2) ++blob.moving;
+  std::vector<PersonBlob> all;
+  const auto measure = [&](int labels) {
+    all.assign(static_cast<std::size_t>(std::max(labels - 1, 0)), PersonBlob());
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      all[i].label = static_cast<int>(i) + 1;
+      all[i].min_height_m = all[i].min_lateral_m = kInfinity;
+      all[i].max_height_m = all[i].max_lateral_m = -kInfinity;
     }
+    for (int y = 0; y < height; ++y) {
+      const std::int32_t* l_row = labels_.row(y);
+      const Eigen::Vector3f* p_row = points.points().row(y);
+      const std::uint8_t* e_row = eligible_.row(y);
+      for (int x = 0; x < width; ++x) {
+        if (l_row[x] == 0) continue;
+        PersonBlob& blob = all[static_cast<std::size_t>(l_row[x] - 1)];
+        const Eigen::Vector3f& p = p_row[x];
+        const float h = has_floor ? floor->HeightOf(p) : up.dot(p);
+        const float s = lateral.dot(p);
+        ++blob.pixels;
+        blob.centroid_px += Eigen::Vector2d(x, y);
+        blob.centroid_in_camera += p.cast<double>();
+        blob.min_height_m = std::min(blob.min_height_m, h);
+        blob.max_height_m = std::max(blob.max_height_m, h);
+        blob.min_lateral_m = std::min(blob.min_lateral_m, s);
+        blob.max_lateral_m = std::max(blob.max_lateral_m, s);
+        blob.on_top += y <= y0;
+        blob.on_bottom += y >= y1;
+        blob.on_left += x <= x0;
+        blob.on_right += x >= x1;
+        blob.moving += e_row[x] == 2;
+      }
+    }
+  };
+  // Regions of continuous depth, whatever moved; a region larger than any body that holds
+  // moving pixels (a person joined to the wall behind them by the far floor's noise) is then
+  // split into its moving and static parts.
+  split_moving_ = false;
+  int labels = LabelAll(points, 1);
+  split_moving_ = true;
+  measure(labels);
+  std::vector<std::uint8_t> split(all.size() + 1, 0);
+  bool any_split = false;
+  for (const PersonBlob& blob : all) {
+    const bool oversized =
+        blob.height_extent() > max_extent_m || blob.lateral_extent() > max_extent_m;
+    if (oversized && blob.moving >= min_pixels && blob.moving < blob.pixels) {
+      split[static_cast<std::size_t>(blob.label)] = 1;
+      any_split = true;
+    }
+  }
+  if (any_split) {
+    for (std::size_t i = 0; i < labels_.size(); ++i)
+      if (split[static_cast<std::size_t>(labels_.data()[i])] != 0) labels_.data()[i] = 0;
+    labels = LabelAll(points, labels);
+    measure(labels);
   }
   blobs->clear();
   for (PersonBlob& blob : all) {
@@ -284,7 +310,7 @@ int PersonSegmenter::SegmentStandingPerson(const OrganizedPoints& points, const 
   const int height = points.height();
   constexpr float kInfinity = std::numeric_limits<float>::infinity();
   // Label every blob; label k lives in blobs_[k - 1].
-  const int next_label = LabelAll(points);
+  const int next_label = LabelAll(points, 1);
   const bool has_floor = floor != nullptr && floor->found();
   const Eigen::Vector3f up =
       has_floor ? floor->normal_in_camera : Eigen::Vector3f(0.0f, -1.0f, 0.0f);

@@ -66,7 +66,7 @@ struct PersonBlob {
   // leaves a few columns empty): the region is cut by the image there.
   int on_top = 0, on_bottom = 0, on_left = 0, on_right = 0;
   // Pixels nearer than the static background by more than StaticBackground::kForegroundMarginM
-  // (0 without a background): what moves over the sequence. A region is all moving or all not.
+  // (0 without a background): what moves over the sequence.
   int moving = 0;
   float height_extent() const { return max_height_m - min_height_m; }
   float lateral_extent() const { return max_lateral_m - min_lateral_m; }
@@ -97,16 +97,22 @@ class PersonSegmenter {
 
   // Every non-floor depth-continuous region of at least min_pixels pixels, largest first, with
   // its evidence. `background_m` (may be null or empty): the static scene's depth per pixel
-  // (StaticBackground), 0 where unknown. labels() holds the regions until the next call.
+  // (StaticBackground), 0 where unknown; a region taller or wider than max_extent_m with pixels
+  // in front of it is split into those and the rest (a walking person joined to the wall behind
+  // them by the far floor's noise). labels() holds the regions until the next call.
   void LabelBlobs(const OrganizedPoints& points, const FloorPlane* floor,
-                  const Image<float>* background_m, int min_pixels, std::vector<PersonBlob>* blobs);
+                  const Image<float>* background_m, int min_pixels, float max_extent_m,
+                  std::vector<PersonBlob>* blobs);
   // The mask (255 on the region) of a LabelBlobs region; returns its pixel count.
   int BlobMask(const PersonBlob& blob, Image<std::uint8_t>* mask) const;
   const Image<std::int32_t>& labels() const { return labels_; }
 
  private:
-  // Labels every eligible region in labels_ (1, 2, ...); returns the number of labels + 1.
-  int LabelAll(const OrganizedPoints& points);
+  // Labels every unlabelled eligible region in labels_ (next_label, next_label + 1, ...);
+  // returns the next unused label.
+  int LabelAll(const OrganizedPoints& points, int next_label);
+  // Grow never joins pixels in front of the background to the rest (MarkEligible's 2 and 1).
+  bool split_moving_ = true;
   // eligible_(x, y) = 1 where the pixel has data and is not floor, 2 where it is also in front
   // of `background_m` (may be null) by StaticBackground::kForegroundMarginM: regions never
   // join pixels of the two kinds, so a moving person is cut from the wall they walk along.
