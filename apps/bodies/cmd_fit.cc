@@ -256,6 +256,9 @@ FitReport RunFit(const FitRequest& request) {
   // --- result.json ---
   BodyMeasurer measurer(model);
   const Measurements measurements = measurer.Measure(fit.shape);
+  // A measurement whose site no frame showed is null, its reason in measurements_unavailable.
+  nlohmann::json measurements_json = MeasurementsToJson(measurements);
+  for (const auto& [name, reason] : fit.unavailable) measurements_json[name] = nullptr;
   nlohmann::json shape_json = nlohmann::json::object();
   for (int k = 0; k < model.num_shapes(); ++k) shape_json[model.blendshape_names[k]] = fit.shape[k];
   nlohmann::json frames = nlohmann::json::array();
@@ -297,7 +300,8 @@ FitReport RunFit(const FitRequest& request) {
       {"start_shape", start_shape},
       {"start_stature_m",
        fit.start_stature_m > 0 ? nlohmann::json(fit.start_stature_m) : nlohmann::json(nullptr)},
-      {"measurements_cm", MeasurementsToJson(measurements)},
+      {"measurements_cm", measurements_json},
+      {"measurements_unavailable", fit.unavailable},
       {"frames", frames},
       {"frames_used_for_shape", fit.frames_used},
       {"frames_top_cut", fit.frames_top_cut},
@@ -370,9 +374,20 @@ FitReport RunFit(const FitRequest& request) {
   std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s; quality %s\n",
               request.out.c_str(), count, fit.frames_used, fit.frames_processed / fit.seconds,
               textured ? ", textured" : "", quality.BriefReport().c_str());
-  std::printf("  height %.1f  chest %.1f  waist %.1f  hips %.1f  thigh %.1f  upper arm %.1f cm\n",
-              measurements.height_cm, measurements.chest_cm, measurements.waist_cm,
-              measurements.hips_cm, measurements.thigh_cm, measurements.upper_arm_cm);
+  const auto cm = [&](const char* name, double value) {
+    char text[32];
+    if (fit.unavailable.count(name) != 0) return std::string("n/a");
+    std::snprintf(text, sizeof(text), "%.1f", value);
+    return std::string(text);
+  };
+  std::printf("  height %s  chest %s  waist %s  hips %s  thigh %s  upper arm %s cm\n",
+              cm("height", measurements.height_cm).c_str(),
+              cm("chest", measurements.chest_cm).c_str(),
+              cm("waist", measurements.waist_cm).c_str(), cm("hips", measurements.hips_cm).c_str(),
+              cm("thigh", measurements.thigh_cm).c_str(),
+              cm("upper_arm", measurements.upper_arm_cm).c_str());
+  for (const auto& [name, reason] : fit.unavailable)
+    std::printf("  %s n/a: %s\n", name.c_str(), reason.c_str());
   return report;
 }
 

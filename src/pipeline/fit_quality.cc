@@ -87,7 +87,8 @@ FitQuality AssessFitQuality(std::span<const FitFrame> frames, bool shape_fitted,
   for (const FitFrame& frame : frames) {
     const TrackerSummary& s = frame.summary;
     const bool unrecovered = s.recovery_attempted && !s.recovered;
-    const bool lost = unrecovered && s.explained < options.min_explained;
+    // Nobody in view is lost too (the person search found no one to start from).
+    const bool lost = !s.person_found || (unrecovered && s.explained < options.min_explained);
     quality.frames_unrecovered += unrecovered;
     quality.frames_lost += lost;
     if (!lost) {

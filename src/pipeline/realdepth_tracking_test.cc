@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "model/default_model.h"
 #include "pipeline/tracker.h"
 #include "testing/shared_data.h"
+#include "vision/static_background.h"
 
 namespace bodies {
 namespace {
@@ -73,11 +75,12 @@ TEST(RealDepthTracking, ModelStaysOnSkeltrackUpperBodiesAndLegsStayOutOfView) {
     SCOPED_TRACE(capture);
     const std::string path = folder + "/" + capture;
     ReadRawDepth16(path, camera.width, camera.height, depth);
-    Tracker tracker(model, Eigen::VectorXd(), BackgroundRemovedOptions(camera));
+    // Default options: the person search sees no floor in these frames and puts the body's top
+    // at the top of the region the image's bottom cuts.
+    Tracker tracker(model, Eigen::VectorXd());
     Eigen::VectorXd pose = tracker.InitialPose(depth, kMillimetres, camera, nullptr, path);
-    // The seedless start centres a whole body on an upper body's blob, its crown about 0.3 m
-    // above the person's: move it down so that the crowns meet.
-    pose[1] -= ModelTopY(model, pose) - MaskTopY(tracker);
+    EXPECT_FALSE(tracker.floor().found());
+    EXPECT_NEAR(ModelTopY(model, pose), MaskTopY(tracker), 0.05);
     for (int k = 0; k < 4; ++k)
       pose = tracker.TrackFrame(depth, kMillimetres, camera, nullptr, pose, false, path);
     EXPECT_GE(tracker.summary().overlap, 0.85);
@@ -91,6 +94,68 @@ TEST(RealDepthTracking, ModelStaysOnSkeltrackUpperBodiesAndLegsStayOutOfView) {
           << side;
     }
   }
+}
+
+// Every capture: a person is found without any option set, and no floor (the background was
+// removed); with a second person behind (the last two captures), the front one.
+TEST(RealDepthTracking, FindsTheFrontPersonInEverySkeltrackCapture) {
+  BODIES_REQUIRE_SHARED(folder, "realdepth/skeltrack_upperbody");
+  const BodyModel& model = DefaultBodyModel();
+  PinholeCamera camera;
+  Image<std::uint16_t> depth;
+  int found = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    SCOPED_TRACE(entry.path().string());
+    ReadRawDepth16(entry.path().string(), camera.width, camera.height, depth);
+    Tracker tracker(model, Eigen::VectorXd());
+    const Tracker::PersonStart start = tracker.FindPerson(depth, kMillimetres, camera);
+    EXPECT_FALSE(tracker.floor().found());
+    found += start.found;
+    // The man stands at 1.1-1.4 m, the second person at about 1.9 m.
+    if (start.found) {
+      EXPECT_LT(start.blob.median_depth_m, 1.6);
+    }
+  }
+  EXPECT_EQ(found, 12);
+}
+
+// URFD fall-01 (a furnished room, depth only): with the static background of 20 frames spread
+// over the sequence, frame 0's person is the moving region that stands on the floor, between
+// the office chair at the left and the chair at the right (it took the left chair before).
+TEST(RealDepthTracking, FindsTheWalkerAmongTheChairsOfUrfdFromTheFirstFrame) {
+  BODIES_REQUIRE_SHARED(folder, "realdepth/urfd_fall01_cam0");
+  constexpr double kScale = 6.0 / 65535;  // the dataset's depth_mm = 6000 * raw / 65535
+  PinholeCamera camera;
+  camera.fx = camera.fy = 525;
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder))
+    files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_EQ(files.size(), 98u);
+  StaticBackground background;
+  constexpr int kSamples = 20;
+  background.Start(camera.width, camera.height, kSamples);
+  Image<std::uint16_t> depth;
+  for (int k = 0; k < kSamples; ++k) {
+    ReadDepthPng16(files[static_cast<std::size_t>(k * 98 / kSamples)], depth);
+    background.Add(depth, kScale);
+  }
+  background.Finish();
+  ReadDepthPng16(files.front(), depth);
+  Tracker tracker(DefaultBodyModel(), Eigen::VectorXd());
+  tracker.SetBackground(background.depth_m());
+  const Tracker::PersonStart start = tracker.FindPerson(depth, kScale, camera);
+  ASSERT_TRUE(start.found);
+  EXPECT_TRUE(tracker.floor().found());
+  std::printf("URFD frame 0: region at (%.0f, %.0f) px, %.2f m, moving %.2f, stature %.2f m\n",
+              start.blob.centroid_px.x(), start.blob.centroid_px.y(), start.blob.median_depth_m,
+              start.blob.moving_fraction(), start.stature_m);
+  EXPECT_GT(start.blob.moving_fraction(), 0.9);
+  EXPECT_GT(start.blob.centroid_px.x(), 350);  // the chairs: x < 200 and x > 500
+  EXPECT_LT(start.blob.centroid_px.x(), 500);
+  EXPECT_GT(start.blob.median_depth_m, 3.5);  // at the back of the room
+  EXPECT_GT(start.stature_m, 1.5);
+  EXPECT_LT(start.stature_m, 2.2);
 }
 
 struct MsrData {

@@ -32,7 +32,8 @@ SiteVisibility::SiteVisibility(const BodyModel& model, const Eigen::VectorXd& sh
   }
   // The upper arm's site: halfway between the shoulder and the elbow (both sides average).
   double arm_mid = -1;
-  const int shoulders[2] = {model.FindLandmark("left_shoulder"), model.FindLandmark("right_shoulder")};
+  const int shoulders[2] = {model.FindLandmark("left_shoulder"),
+                            model.FindLandmark("right_shoulder")};
   const int elbows[2] = {model.FindLandmark("left_elbow"), model.FindLandmark("right_elbow")};
   if (shoulders[0] >= 0 && shoulders[1] >= 0 && elbows[0] >= 0 && elbows[1] >= 0) {
     arm_mid = 0;
@@ -89,8 +90,10 @@ std::string SiteVisibility::UnavailableReason(const std::string& name) const {
     return "";
   }
   static const std::pair<const char*, MeasurementSite> kSites[] = {
-      {"upper_arm", MeasurementSite::kUpperArm}, {"thigh", MeasurementSite::kThigh},
-      {"chest", MeasurementSite::kChest},        {"waist", MeasurementSite::kWaist},
+      {"upper_arm", MeasurementSite::kUpperArm},
+      {"thigh", MeasurementSite::kThigh},
+      {"chest", MeasurementSite::kChest},
+      {"waist", MeasurementSite::kWaist},
       {"hips", MeasurementSite::kHips}};
   for (const auto& [site_name, site] : kSites)
     if (name == site_name && unseen(site))

@@ -2,10 +2,12 @@
 // Which measurement sites a sequence showed (DESIGN.md "Real recordings": a measurement whose
 // site was never in view is reported unavailable, never extrapolated). A site is seen in a
 // frame when at least kSeenShare of its vertices project inside the image, kBorderMarginPx from
-// its edges, in front of the camera. A site's vertices are those of the fitted rest body near
-// the site's height (kSiteBandM) on the site's body part: chest and waist on the trunk, hips on
-// the trunk and legs, thigh on the legs, upper arm on the arms; stature needs the top of the head
-// and the soles (the top and bottom kSiteBandM of the body) each seen.
+// its edges, in front of the camera (half: a simulated turn's soles, 10 px above the image's
+// bottom in the rest pose, have 76 % of their vertices inside when the toes point at the camera). A
+// site's vertices are those of the fitted rest body near the site's height (kSiteBandM) on the
+// site's body part: chest and waist on the trunk, hips on the trunk and legs, thigh on the legs,
+// upper arm on the arms; stature needs the top of the head and the soles (the top and bottom
+// kSiteBandM of the body) each seen.
 
 #include <array>
 #include <string>
@@ -25,7 +27,7 @@ inline constexpr int kNumMeasurementSites = 7;
 class SiteVisibility {
  public:
   static constexpr double kSiteBandM = 0.02;
-  static constexpr double kSeenShare = 0.8;
+  static constexpr double kSeenShare = 0.5;
   static constexpr int kBorderMarginPx = 4;
 
   // The sites of `model` at `shape` (S weights), measured as `m`.

@@ -184,8 +184,9 @@ Tracker::PersonStart Tracker::SearchPerson() {
       view.triangles = model_.triangles;
       rasterizer_.Render(camera_, Eigen::Isometry3d::Identity(),
                          std::span<const MeshView>(&view, 1), render_);
-      // Silhouette IoU of the render and the region.
-      long both = 0, either = 0;
+      // The mean of the silhouette IoU of the render and the region and of the share of the
+      // render on the region: a person joined to the chair beside them is still explained.
+      long both = 0, either = 0, rendered_pixels = 0;
       for (int y = 0; y < height; ++y) {
         const std::int32_t* l_row = labels.row(y);
         const std::int32_t* t_row = render_.triangle_id.row(y);
@@ -194,9 +195,13 @@ Tracker::PersonStart Tracker::SearchPerson() {
           const bool rendered = t_row[x] >= 0;
           both += in_blob && rendered;
           either += in_blob || rendered;
+          rendered_pixels += rendered;
         }
       }
-      const double iou = either > 0 ? static_cast<double>(both) / static_cast<double>(either) : 0;
+      const double iou = either > 0 ? 0.5 * static_cast<double>(both) *
+                                          (1.0 / static_cast<double>(either) +
+                                           1.0 / static_cast<double>(std::max(rendered_pixels, 1L)))
+                                    : 0;
       if (iou > s.iou) {
         s.iou = iou;
         s.pose = pose;
@@ -215,8 +220,7 @@ Tracker::PersonStart Tracker::SearchPerson() {
   const Scored* chosen = nullptr;
   for (const Scored& s : scored) {
     if (s.score < top_score - options_.search.tie_score) continue;
-    if (!chosen || blobs_[s.blob].median_depth_m < blobs_[chosen->blob].median_depth_m)
-      chosen = &s;
+    if (!chosen || blobs_[s.blob].median_depth_m < blobs_[chosen->blob].median_depth_m) chosen = &s;
   }
   best.found = true;
   best.blob = blobs_[chosen->blob];

@@ -29,6 +29,10 @@ void FloorPlaneOptions::Check() const {
   }
   if (!(inlier_distance_m > 0.0f))
     ThrowInputError("floor options", "inlier_distance_m must be > 0");
+  if (!(max_roll_rad > 0.0f && max_roll_rad <= max_tilt_rad))
+    ThrowInputError("floor options", "max_roll_rad must be in (0, max_tilt_rad]");
+  if (!(min_depth_span_m >= 0.0f && min_row_span_fraction >= 0.0f && min_row_span_fraction <= 1))
+    ThrowInputError("floor options", "min_depth_span_m >= 0, min_row_span_fraction in [0, 1]");
   if (!(below_floor_m > 0.0f && max_below_fraction >= 0.0f && max_below_fraction <= 1.0f))
     ThrowInputError("floor options", "below_floor_m > 0 and max_below_fraction in [0, 1]");
   if (ransac_iterations < 1 || sample_stride_px < 1 || refine_stride_px < 1 ||
@@ -81,6 +85,7 @@ FloorPlane FloorPlaneFinder::Find(const OrganizedPoints& points) {
   std::mt19937 rng(options_.seed);
   std::uniform_int_distribution<int> pick(0, samples - 1);
   const float cos_max_tilt = std::cos(options_.max_tilt_rad);
+  const float sin_max_roll = std::sin(options_.max_roll_rad);
   const float band = options_.inlier_distance_m;
   int best_score = 0;
   int needed_iterations = options_.ransac_iterations;
@@ -97,6 +102,7 @@ FloorPlane FloorPlaneFinder::Find(const OrganizedPoints& points) {
     normal /= norm;
     if (normal.dot(options_.up_in_camera) < 0.0f) normal = -normal;
     if (normal.dot(options_.up_in_camera) < cos_max_tilt) continue;
+    if (std::abs(normal.x()) > sin_max_roll) continue;
     const float offset = -normal.dot(p0);
     if (offset < options_.min_camera_height_m || offset > options_.max_camera_height_m) continue;
     int score = 0;
@@ -139,9 +145,36 @@ FloorPlane FloorPlaneFinder::Find(const OrganizedPoints& points) {
     }
   }
   best.inliers = inliers;
-  const bool plausible = best.normal_in_camera.dot(options_.up_in_camera) >= cos_max_tilt &&
-                         best.offset >= options_.min_camera_height_m &&
-                         best.offset <= options_.max_camera_height_m;
+  // A floor recedes from the camera: its inliers span a range of depths and of image rows. A
+  // plane through a person's forearms (frames whose background was removed) lies at one depth;
+  // one along the image's bottom edge, where the frame cuts off the bodies, covers a few rows.
+  std::vector<float>& depths = inlier_depths_;
+  std::vector<float>& rows = inlier_rows_;
+  depths.clear();
+  rows.clear();
+  for (int y = 0; y < points.height(); y += stride) {
+    const Eigen::Vector3f* p_row = points.points().row(y);
+    const float* z_row = points.depth_m().row(y);
+    for (int x = 0; x < points.width(); x += stride) {
+      if (!(z_row[x] > 0.0f) || std::abs(best.HeightOf(p_row[x])) > band) continue;
+      depths.push_back(z_row[x]);
+      rows.push_back(static_cast<float>(y));
+    }
+  }
+  const auto span = [](std::vector<float>& values) {
+    const auto at = [&](double q) {
+      const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(values.size() - 1));
+      std::nth_element(values.begin(), values.begin() + k, values.end());
+      return values[static_cast<std::size_t>(k)];
+    };
+    return values.size() < 2 ? 0.0f : at(0.9) - at(0.1);
+  };
+  const bool recedes = span(depths) >= options_.min_depth_span_m &&
+                       span(rows) >= options_.min_row_span_fraction * points.height();
+  const bool plausible =
+      recedes && best.normal_in_camera.dot(options_.up_in_camera) >= cos_max_tilt &&
+      std::abs(best.normal_in_camera.x()) <= sin_max_roll &&
+      best.offset >= options_.min_camera_height_m && best.offset <= options_.max_camera_height_m;
   if (inliers < options_.min_inliers || !plausible) best.status = FloorStatus::kNoFloor;
   return best;
 }

@@ -18,6 +18,9 @@ struct FloorPlaneOptions {
   Eigen::Vector3f up_in_camera{0.0f, -1.0f, 0.0f};
   // Largest angle between the floor normal and up_in_camera (camera tilt or roll).
   float max_tilt_rad = 0.6f;  // about 35 degrees
+  // ... of which at most this much about the camera's optical axis (roll: its x component): a
+  // camera on a tripod or a shelf is level across, while its pitch varies.
+  float max_roll_rad = 0.26f;  // about 15 degrees
   // Camera height above the floor: planes outside this range are not the floor.
   float min_camera_height_m = 0.2f;
   float max_camera_height_m = 3.0f;
@@ -40,6 +43,11 @@ struct FloorPlaneOptions {
   // the noise band of a far floor): nothing but reflections and outliers lies under a floor.
   float below_floor_m = 0.15f;
   float max_below_fraction = 0.05f;
+  // ... and its inliers span at least this much depth and this share of the image's rows
+  // between their 10th and 90th percentiles (a floor recedes from the camera; a plane through a
+  // person's forearms lies at one depth, one along the image's bottom edge covers a few rows).
+  float min_depth_span_m = 0.3f;
+  float min_row_span_fraction = 0.1f;
   std::uint32_t seed = 1;
 
   void Check() const;  // throws InputError
@@ -82,6 +90,7 @@ class FloorPlaneFinder {
   std::vector<float> sample_x_;
   std::vector<float> sample_y_;
   std::vector<float> sample_z_;
+  std::vector<float> inlier_depths_, inlier_rows_;  // the span tests, reused
 };
 
 }  // namespace bodies
