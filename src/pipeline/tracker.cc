@@ -33,7 +33,6 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-
 }  // namespace
 
 void TrackerOptions::Check() const {
@@ -381,8 +380,7 @@ void Tracker::FindContourCorrespondences() {
   // whose 2D normal points the same way (an arm's left edge never matches its right edge).
   silhouette_extractor_.Extract(render_.triangle_id, render_.barycentric, model_.triangles,
                                 &silhouette_);
-  MatchSilhouette(depth_contour_, &contour_matches_, options_.contour_rim_offset,
-                  options_.outline_edge_in_tracking && options_.outline_edge_bleed_px != 0);
+  MatchSilhouette(depth_contour_, &contour_matches_, /*outline=*/false);
 }
 
 int Tracker::GrazingBand(const SilhouetteVertex& s) const {
@@ -407,9 +405,9 @@ int Tracker::GrazingBand(const SilhouetteVertex& s) const {
 }
 
 void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
-                              std::vector<ContourCorrespondence>* matches, bool rim_offset,
-                              bool predict_sensor_edge) const {
+                              std::vector<ContourCorrespondence>* matches, bool outline) const {
   matches->clear();
+  const bool predict_sensor_edge = outline && options_.outline_edge_bleed_px != 0;
   const double min_cos = std::cos(options_.max_contour_normal_angle_rad);
   const double max_distance2 = options_.max_contour_distance_px * options_.max_contour_distance_px;
   const float reach = static_cast<float>(options_.max_contour_distance_px);
@@ -469,11 +467,11 @@ void Tracker::MatchSilhouette(std::span<const ContourPixel> contour,
                             options_.contour_robust_scale_px;
     // The vertex stands for the render's boundary pixels that show it, which lie where the
     // depth contour's pixels lie on the data (the outermost pixels inside the outline); the
-    // vertex itself is up to half a triangle inside. The target moves by that offset, so that
-    // the residual compares boundary pixels with boundary pixels and the vertex only carries
-    // the Jacobian.
+    // vertex itself is up to half a triangle inside. An outline match's target moves by that
+    // offset, so that the residual compares boundary pixels with boundary pixels and the vertex
+    // only carries the Jacobian; the tracker's own matches pair the vertex itself (Eq. 3).
     Eigen::Vector2d target = p.pixel.cast<double>();
-    if (rim_offset) {
+    if (outline) {
       const Eigen::Vector3d v = posed_.segment<3>(3 * s.vertex);
       if (v.z() > 0) target -= s.pixel.cast<double>() - camera_.Project(v);
     }
@@ -522,10 +520,9 @@ void Tracker::OutlineMatches(std::vector<ContourCorrespondence>* matches) {
   for (const ContourPixel& p : depth_contour_)
     if (OnMaskOutline(closed_mask_, p.pixel.x(), p.pixel.y())) outline_contour_.push_back(p);
   BuildContourGrid(outline_contour_);
-  // Boundary pixels are compared with boundary pixels (contour_rim_offset), whatever the
-  // tracker's own matches do: the predicted edge is an offset from the body's outline.
-  MatchSilhouette(outline_contour_, matches, /*rim_offset=*/true,
-                  options_.outline_edge_bleed_px != 0);
+  // Boundary pixels are compared with boundary pixels (MatchSilhouette), unlike the tracker's
+  // own matches: the predicted edge is an offset from the body's outline.
+  MatchSilhouette(outline_contour_, matches, /*outline=*/true);
   BuildContourGrid(depth_contour_);  // the grid of the frame's whole contour, as before
 }
 
@@ -666,7 +663,6 @@ void Tracker::ArmHypotheses(const Eigen::VectorXd& pose, int side) {
 }
 
 bool Tracker::ArmHeldByFeatures(int side) const {
-  if (options_.mirror_arm_held_by_landmarks) return false;
   int present = 0;
   for (std::size_t j = 0; j < gated_features_.confidence.size(); ++j)
     if (landmark_arm_side_[j] == side && gated_features_.positions_in_camera[j] &&

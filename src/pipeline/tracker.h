@@ -93,16 +93,6 @@ struct TrackerOptions {
   // Contour matching (§2.4): nearest depth-contour pixel within this distance whose 2D normal is
   // within this angle of the silhouette vertex's.
   double max_contour_distance_px = 20.0;
-  // The contour match's target is moved by the offset between the silhouette vertex's boundary
-  // pixels and the vertex's own projection (FindContourCorrespondences); false matches the
-  // vertex itself to the depth contour, as the paper's Eq. 3 reads. The shape fit's outline
-  // matches (OutlineMatches) always use the offset. For the tracker's own matches it is off:
-  // with it and the predicted sensor edge (outline_edge_in_tracking) the depth-only tracking
-  // got worse (scripts/eval_tracking.sh, mean / p95 cm and lost frames, neutral prior: default
-  // turn 7 1.33 / 1.81, 26 -> 2.78 / 6.34, 38; CMU 12_02 0.63 / 1.15 -> 2.38 / 4.73; MakeHuman
-  // turn 11 1.25 / 2.74, 11 -> 3.75 / 13.31, 82), with landmarks it changed little (1.19 /
-  // 2.61 -> 1.27 / 2.79 on MakeHuman turn 7).
-  bool contour_rim_offset = false;
   // OutlineMatches: gaps of missing data up to about twice this wide (pixels) inside the person
   // mask are closed before its outline is found.
   int outline_closing_px = 2;
@@ -110,28 +100,15 @@ struct TrackerOptions {
   // outwards): edge bleeding spreads the near depth into the background, and a surface seen at
   // more than outline_edge_grazing_rad from its normal returns nothing, which moves the outline
   // in by about a pixel per grazing pixel (Kinect v1: 75 degrees). Each OutlineMatches target
-  // moves by (outline_edge_bleed_px - grazing pixels) inwards, so the model's outline is
-  // expected where the sensor would show it (GrazingBand). bench/edge_response measures the
-  // outermost data pixel on simulated Kinect v1 frames at the true pose: +1.7 / +0.5 / -0.9 /
-  // -1.9 px beyond the true outline for 0 / 1 / 2 / 3 grazing pixels. The nearest contour pixel
-  // lies nearer than the mean outline, so 1.2 is calibrated on the matches themselves: the mean
-  // outline residual at the true pose of Tracker.OutlineMatchesExpectTheSensorsEdge's frame
-  // (default model) is -0.74 px at 0 and -0.00 px at 1.2. 0 = no prediction.
+  // moves by (outline_edge_bleed_px - grazing pixels) inwards (GrazingBand); the tracker's own
+  // matches do not. 0 = no prediction. Calibration (bench/edge_response): see
+  // docs/2026-12-19-tracker-options.md.
   double outline_edge_bleed_px = 1.2;
-  // Added to outline_edge_bleed_px on the arms' vertices (BodyPartOfVertices). An arm's edges
-  // run diagonally in the image more often than the trunk's and the legs' (mostly vertical), and
-  // the sensor's square bleed window reaches farther across a diagonal edge: bench/edge_response
-  // puts the arms' outermost data pixel 0.28-0.36 px farther out than the trunk's at the same
-  // grazing band (both models). At the true pose of Tracker.OutlineMatchesExpectTheSensorsEdge's
-  // frame the arms' matches lie -0.054 px inside their targets, the rest +0.030 px: 0.08 px.
-  // Girths are sensitive to it (eval_shape.sh, landmarks; upper arm mean error [95 %] in cm):
-  // 0 +0.36 [+0.22, +0.50] (fails ISO's 0.4), 0.1 -0.07 [-0.21, +0.07], 0.3 -0.88; on the
-  // held-out subjects 21-22 (FIRST_SUBJECT=21 SUBJECTS=2 SEQUENCES=2) 0 +0.56, 0.1 +0.12.
+  // Added to outline_edge_bleed_px on the arms' vertices (BodyPartOfVertices): an arm's edges
+  // run diagonally more often than the trunk's, and the sensor's square bleed window reaches
+  // farther across a diagonal edge. See docs/2026-12-19-tracker-options.md.
   double outline_arm_extra_bleed_px = 0.1;
   double outline_edge_grazing_rad = 75.0 * std::numbers::pi / 180;
-  // The tracker's own contour matches expect the sensor's edge too, not only the shape fit's
-  // OutlineMatches. Off: see contour_rim_offset for what it did to the depth-only tracking.
-  bool outline_edge_in_tracking = false;
   double max_contour_normal_angle_rad = 0.78539816339744831;  // 45 degrees
   // Outlier gate (the simulated and real skeleton trackers jump now and then): a feature farther
   // than this from the previous pose's joint is dropped for the frame. 0 = keep every feature.
@@ -142,9 +119,8 @@ struct TrackerOptions {
   double min_overlap = 0.45;
   // Seedless start: the visible surface is in front of the body's centre by about this much.
   double surface_to_centre_depth_m = 0.1;
-  // ... and its rest pose's soles on the floor plane, when there is one. First-frame joint error
-  // of the 12 depth-only turns of scripts/eval_turns.sh: 0.25-2.8 cm (MakeHuman turn 11: 0.42),
-  // against 0.61-4.47 cm from the centroid alone (the body 4-5 cm high).
+  // ... and its rest pose's soles on the floor plane, when there is one (the centroid alone
+  // leaves the body a few cm high; see docs/2026-12-19-tracker-options.md).
   bool start_on_floor = true;
   // TrackNext's constant-velocity prediction: a frame starts from the previous pose plus this
   // fraction of the root's last frame-to-frame change (a person turning in place moves ~1 degree
@@ -152,49 +128,28 @@ struct TrackerOptions {
   // lag grows). 0 = start from the previous pose (the paper).
   double prediction_gain = 0.8;
   // An arm the previous frame saw fewer than hidden_arm_max_matches surface matches on (hidden
-  // behind the body in a side view) starts from, and the smoothness term holds it towards, the
-  // mirror image of the other arm when that one was seen more recently: nothing else says where
-  // a hidden arm is, and the neutral prior lets it sink to rest while the person raises both
-  // arms in the scanning turn. An arm that the frame's final pose still does not see is then set
-  // to that mirror image (its few matches dropped): the solve only holds it softly, and the
-  // recovery hypotheses are tracked without the smoothness term, so nothing at all holds it
-  // there; recovery hypotheses are scored with it mirrored too. This assumes the scanning
-  // protocol's symmetric arms: an arm held differently from the other while hidden is wrong until
-  // it is seen again. Depth-only frames lost (mean joint error above 5 cm) on the default turn 7 /
-  // turn 11 / MakeHuman turn 7 / turn 11 (scripts/eval_tracking.sh, neutral prior): 20 / 32 / 3 / 2
-  // without, 0 / 8 / 0 / 0 with the prediction mirrored. Mirroring only from an arm the last frame
-  // saw: 1 / 11 / 0 / 0. Setting the final pose's hidden arm too, over 12 depth-only turns (the
-  // default model's seeds 3, 5, 7, 11, 13, 17, 19, 23, MakeHuman's 3, 5, 7, 11): 42 lost frames
-  // become 10; with the two settings below, 6; with the recovery hypotheses scored mirrored too, 1.
+  // behind the body in a side view) starts from, is held by the smoothness term towards, and if
+  // the final pose still does not see it is set to, the mirror image of the other arm when that
+  // one was seen more recently (recovery hypotheses are scored with it mirrored too): nothing
+  // else says where a hidden arm is. Assumes the scanning protocol's symmetric arms. An arm that
+  // at least two of the frame's landmarks place follows them instead (ArmHeldByFeatures). See
+  // docs/2026-12-19-tracker-options.md.
   bool mirror_hidden_arm = true;
   int hidden_arm_max_matches = 10;
-  // Whether the mirror image also replaces a hidden arm that at least two of the frame's
-  // landmarks (the skeleton tracker's joints) place. Off: those joints are the better evidence,
-  // and the scanning protocol's symmetry is only approximate. With landmarks (eval_tracking.sh,
-  // shape from gt), mean joint error / lost frames on the default turn 7 / turn 11 / 12_02 and
-  // MakeHuman turn 7 / turn 11 / 12_02: 0.88 / 1.06 / 0.79 / 1.06 (1) / 1.26 / 1.03 cm with,
-  // 0.83 / 1.01 / 0.79 / 1.04 (0) / 1.26 / 1.03 without (MakeHuman turn 7's frame 83: the
-  // left hand 33 cm off, where the landmarks had it within 3 cm).
-  bool mirror_arm_held_by_landmarks = false;
-  // The smoothness weight on the joint angles of an arm the previous frame did not see (fewer
-  // than hidden_arm_max_matches surface matches: behind the body, or pointing at the camera,
-  // where the grazing sides of the arm leave no data and its end is cut from the person mask
-  // by its shadow) is multiplied by this. With no data the neutral prior, as strong as the
-  // smoothness term, moves such an arm halfway to rest in every frame. Over the 12 depth-only
-  // turns above, with the mirroring: 10 lost frames at 1, 6 at 30; 31 on the default turn 11
-  // alone at 100 (the arm then lags far behind a real raise). 1 = no change.
+  // The smoothness weight on the joint angles of an arm the previous frame did not see (behind
+  // the body, or pointing at the camera: no data on it) is multiplied by this, else the neutral
+  // prior, as strong as the smoothness term, moves it halfway to rest in every frame. 1 = no
+  // change. See docs/2026-12-19-tracker-options.md.
   double hidden_arm_smoothness_scale = 30;
   // The features of an arm the previous frame did not see keep at least this weight through
   // the outer iterations, where the schedule (feature_schedule) lowers the others: with no depth
-  // data the tracker's joints are the arm's only evidence. With the faster schedule (decay 0.1)
-  // the default turn 7 with landmarks lost frame 230 (right hand 34 cm off) without it, none
-  // with it. 0 = the schedule for every joint.
+  // data the tracker's joints are the arm's only evidence. 0 = the schedule for every joint.
+  // See docs/2026-12-19-tracker-options.md.
   double hidden_arm_feature_weight = 10;
   // Tracking failure (TrackNext): the overlap below min_overlap, or the frame's depth
   // discrepancy (DepthDiscrepancy) above max_discrepancy_m or above failure_discrepancy_ratio
-  // times the median of the last discrepancy_window frames. A well tracked Kinect frame scores
-  // 2-2.5 cm (mostly the truncated silhouette-edge pixels), a side view up to 3 cm; a limb lost
-  // adds a few millimetres, which the relative test sees and an absolute one cannot.
+  // times the median of the last discrepancy_window frames: a limb lost adds only a few
+  // millimetres to a frame's 2-3 cm, which the relative test sees and an absolute one cannot.
   double max_discrepancy_m = 0.045;
   double failure_discrepancy_ratio = 1.25;
   int discrepancy_window = 30;
@@ -217,15 +172,9 @@ struct TrackerOptions {
   double recovery_yaw_penalty_m = 0.01;
   // ... plus this much per metre of the arm joints' motion from the previous frame (summed over
   // the elbows, hands and shoulders, divided by the number of all joints; the failed pose is
-  // charged for its own motion too). In a side view both arms raised end-on to the camera and
-  // both arms hanging explain the depth about equally well, so that without it a rest-pose
-  // hypothesis that drops both hands 0.9 m within a frame won by 1-2 mm. Depth-only frames lost
-  // over the 12 turns of mirror_hidden_arm, trained CMU prior: 48 without, 13 at 0.02, 7 at 0.05
-  // (neutral prior: 1 at each; at 0.02 the default turn 11's frame 228 still dropped both hands
-  // 75 cm, by 1.3 mm of discrepancy against a penalty of 3.7 mm). Charged for every joint's
-  // motion it was the same on the turns, but a foot lost in the CMU clip 12_02 (depth only,
-  // trained prior) was never found again (mean joint error 0.80 -> 2.20 cm), and the default
-  // turn 7 with landmarks lost 5 frames.
+  // charged for its own motion too): in a side view both arms raised end-on to the camera and
+  // both arms hanging explain the depth about equally well. See
+  // docs/2026-12-19-tracker-options.md.
   double recovery_motion_penalty = 0.05;
   // Recovery of a lost arm (one hanging in front of the torso while the person holds it up, or
   // hidden behind the body where nothing pulls it out): from the best hypothesis, each upper arm
@@ -234,21 +183,17 @@ struct TrackerOptions {
   // scored by the fraction of the person mask it covers within recovery_arm_screen_tolerance_m
   // of the measured depth; the best, when that is recovery_arm_min_explained_gain above the pose
   // as it is, is tracked as one more hypothesis. The screening tolerance is loose because a
-  // hypothesis is up to half a grid step off: an arm pointing away from the camera, 10 cm off at
-  // the hand, matched the depth within the 5 cm of TrackerSummary::explained on 0.2 % more of
-  // the mask while its data was 4-6 % of it, and was never tracked. Depth-only frames lost on
-  // the default turn 7 / turn 11 / MakeHuman turn 7 (scripts/eval_tracking.sh): 25 / 53 / 4 when
-  // screened at 0.05 m, 17 / 49 / 1 at 0.15 m. Empty lists disable it.
+  // hypothesis is up to half a grid step off (docs/2026-12-19-tracker-options.md). Empty lists
+  // disable it.
   std::vector<double> recovery_arm_elevations_rad = {-1.309, -1.047, -0.785, -0.524, -0.262, 0.0,
                                                      0.262,  0.524,  0.785,  1.047,  1.309};
   std::vector<double> recovery_arm_forward_rad = {0.873, 1.571};
   double recovery_arm_screen_tolerance_m = 0.15;
   // A tracked arm hypothesis wins only when its discrepancy plus this much per metre of the
   // joints' mean motion from the previous frame beats the best other hypothesis: in a side view
-  // either arm can explain the near arm's data, and a swapped pair scores about the same. An
-  // arm found again moves its hand and elbow 0.3-0.6 m (a mean landmark motion of 0.07-0.08 m)
-  // for 0.0025 m less discrepancy: 0.05 rejected it, 0.02 takes it (depth-only frames lost on
-  // the default / MakeHuman turn 7: 34 / 14 at 0.05, 17 / 1 at 0.02).
+  // either arm can explain the near arm's data, and a swapped pair scores about the same. Low
+  // enough to take an arm found again, which moves a long way for a little less discrepancy
+  // (docs/2026-12-19-tracker-options.md).
   double recovery_arm_motion_penalty = 0.02;
   // ... and only when it explains at least this much more of the person mask (TrackerSummary::
   // explained; the screening above uses the same gain): the point is to find the data of a lost
@@ -268,9 +213,8 @@ struct TrackerOptions {
   int arm_check_interval = 5;
   // The first frame is tracked a second time from the root the first solve found with every
   // joint at rest, and the better of the two by depth discrepancy is kept: from the standing
-  // blob's centroid the first solve bends the limbs while it moves the root, and the depth-only
-  // turns started lost (first-frame joint error 5.3 / 18.6 / 5.3 cm on the default turn 11 /
-  // MakeHuman turn 11 / turn 7; 3.8 / 4.9 / 1.7 cm retracked).
+  // blob's centroid the first solve bends the limbs while it moves the root
+  // (docs/2026-12-19-tracker-options.md).
   bool first_frame_rest_retrack = true;
   // Robust weights (Cauchy) of the correspondences: w = 1 / (1 + (d / scale)^2) for a contour
   // match d pixels away and a surface match d metres from its plane, so that a few far matches
@@ -289,7 +233,7 @@ struct TrackerOptions {
   // Silhouette vertices lower than this above the floor plane get no contour or free-space
   // match: segmentation removes the floor's noise band (SegmentationOptions::floor_distance_m),
   // so the person's outline there is the cut, not the body, and matching the soles to it pulls
-  // the feet up (MakeHuman fits came out up to 5 cm short). 0 disables.
+  // the feet up (docs/2026-12-19-tracker-options.md). 0 disables.
   double floor_contour_margin_m = 0.08;
   PersonSearchOptions search;
   NormalOptions normals;
@@ -428,11 +372,9 @@ class Tracker {
   const FloorPlane& floor() const { return floor_; }
   // The shape fit's contour matches of the frame just tracked: every silhouette vertex of the
   // pose TrackNext returned, paired (as the tracker's own matches) with the nearest depth-contour
-  // pixel on the person's OUTER outline only. A match to an inner depth edge (an arm before the
-  // chest, or the edge of a grazing gap inside the rim) would pull the outline inwards; dropping
-  // such matches instead of re-pairing the vertex (as OutlineContourMatches does) leaves a body
-  // too thin with no pull outwards, and only too wide a body pulled in. The silhouette is then
-  // that of the returned pose.
+  // pixel on the person's OUTER outline only: a match to an inner depth edge (an arm before the
+  // chest, a grazing gap inside the rim) would pull the outline inwards. The silhouette is then
+  // that of the returned pose. See docs/2026-12-19-tracker-options.md.
   void OutlineMatches(std::vector<ContourCorrespondence>* matches);
   // A new fixed shape (the Modeler's latest); the pose history is kept.
   void SetShape(const Eigen::VectorXd& shape) { skinner_.SetShape(shape); }
@@ -453,13 +395,13 @@ class Tracker {
   void FindSurfaceCorrespondences();
   void FindContourCorrespondences();
   // Pairs each silhouette_ vertex with the nearest pixel of `contour` (which grid_* must
-  // bucket) whose normal agrees, or with free space (FindContourCorrespondences).
-  // With rim_offset, each target moves by the offset between the vertex's boundary pixels and
-  // its projection (TrackerOptions::contour_rim_offset); with predict_sensor_edge, to where the
-  // sensor shows the outline of a body whose outline is the vertex's (outline_edge_bleed_px).
+  // bucket) whose normal agrees, or with free space (FindContourCorrespondences). Without
+  // `outline` (the tracker's own matches) the target is the contour pixel, as Eq. 3 reads; with
+  // it (OutlineMatches) each target moves by the offset between the vertex's boundary pixels and
+  // its projection, and to where the sensor shows the outline of a body whose outline is the
+  // vertex's (outline_edge_bleed_px, unless 0).
   void MatchSilhouette(std::span<const ContourPixel> contour,
-                       std::vector<ContourCorrespondence>* matches, bool rim_offset,
-                       bool predict_sensor_edge) const;
+                       std::vector<ContourCorrespondence>* matches, bool outline) const;
   // Grazing pixels inwards from silhouette vertex s's boundary pixel (at most 4).
   int GrazingBand(const SilhouetteVertex& s) const;
   // outside_distance_ and nearest_label_ of the current mask_.
@@ -576,11 +518,7 @@ class Tracker {
   // Hypotheses are compared on one person mask, the union of the masks their own tracking
   // segmented: each attempt segments from its own pose, and a raised arm is a depth region of
   // its own, so a pose that lost the arm leaves the arm's data out of its mask as well and is not
-  // charged for it (default turn 11, depth only: from frame 228 the near arm, raised towards the
-  // camera, was dropped by a rest-pose hypothesis that scored 28.3 mm against the true pose's
-  // 28.8 mm, each on its own mask, and never found again). With the arm screening's reach mask
-  // below, its depth-only frames lost went from 55 to 49 and its mean joint error from 3.43 to
-  // 2.20 cm.
+  // charged for it (docs/2026-12-19-tracker-options.md).
   struct Candidate {
     Eigen::VectorXd pose;
     TrackerSummary summary;
@@ -648,10 +586,8 @@ class Tracker {
   FeatureObservations weighted_features_;  // gated_features_ under hidden_arm_feature_weight
   int arm_bones_[2][2] = {{-1, -1}, {-1, -1}};
   // Per side, the bones between the upper arm and the spine (a clavicle), which an arm
-  // hypothesis sets to rest: a lost arm's clavicle is often turned far off (default turn 11,
-  // depth only: 0.6 rad down), and the upper arm's elevations are relative to it. Depth-only
-  // frames lost on the default turn 7 / turn 11 / MakeHuman turn 7 / turn 11: 25 / 49 / 5 / 11
-  // with the clavicle kept, 20 / 32 / 3 / 2 set to rest.
+  // hypothesis sets to rest: a lost arm's clavicle is often turned far off, and the upper arm's
+  // elevations are relative to it (docs/2026-12-19-tracker-options.md).
   std::vector<int> arm_roots_[2];
   // Per side, (bone, its mirror bone) for the arm's chain: its roots, the upper arm and every
   // bone below it; empty when a bone has no mirror. vertex_arm_side_: the side whose arm chain
@@ -670,7 +606,7 @@ class Tracker {
   // returns the side set to the mirror image, or -1.
   int MirrorHiddenArm(Eigen::VectorXd& pose) const;
   // Whether the gated features (of the last TrackFrame) hold at least two landmarks of arm
-  // `side` (mirror_arm_held_by_landmarks).
+  // `side`: such an arm is not mirrored (mirror_hidden_arm).
   bool ArmHeldByFeatures(int side) const;
   // Per pose column, the smoothness weight's multiplier (hidden_arm_smoothness_scale).
   Eigen::VectorXd smoothness_scale_;

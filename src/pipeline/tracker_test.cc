@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -396,22 +397,9 @@ TEST(Tracker, AnArmBehindTheBodyKeepsItsFeatures) {
   // kept frame 230 (5.4 cm without).
   EXPECT_LT(held, plain);
   EXPECT_LE(lost_held, lost_scheduled);
-}
-
-// An arm that the depth does not show but the landmarks place follows them, not the mirror
-// image of the other arm.
-TEST(Tracker, AHiddenArmThatTheLandmarksPlaceIsNotMirrored) {
-  int lost_placed = 0, lost_mirrored = 0;
-  const double placed = HiddenHandError(TrackerOptions{}, &lost_placed, /*landmarks=*/true);
-  TrackerOptions mirror;
-  mirror.mirror_arm_held_by_landmarks = true;
-  const double mirrored = HiddenHandError(mirror, &lost_mirrored, /*landmarks=*/true);
-  std::printf(
-      "hand behind the body, landmarks: %.1f mm placed by them (%d frames over 5 cm), %.1f mm "
-      "mirrored (%d)\n",
-      1000 * placed, lost_placed, 1000 * mirrored, lost_mirrored);
-  EXPECT_LT(placed, 0.5 * mirrored);  // 24.3 mm against 66.5
-  EXPECT_LE(lost_placed, lost_mirrored);
+  // The hidden arm that the landmarks place follows them, not the mirror image of the other
+  // arm, which put the hand 66.5 mm off (docs/2026-12-19-tracker-options.md).
+  EXPECT_LT(held, 0.5 * 0.0665);
 }
 
 // The mean joint error (metres) of the first frame of a depth-only sequence, tracked from the
@@ -529,8 +517,10 @@ TEST(Tracker, StartsAPersonAtEaseFromHangingArms) {
 
 // Mean signed contour residual m^T (pi(v) - u) (pixels) of the matches found at the TRUE pose of
 // a noise-free frame (one outer iteration: its matches are those of the start pose), with the
-// free-space matches off. The render and the depth map then have the same boundary pixels.
-double MeanContourResidualAtTheTruth(bool rim_offset) {
+// free-space matches off: the shape fit's outline matches (outline, with the rim offset) or the
+// tracker's own (Eq. 3, the vertex itself). The render and the depth map then have the same
+// boundary pixels.
+double MeanContourResidualAtTheTruth(bool outline) {
   const BodyModel& model = DefaultBodyModel();
   static const std::string folder = OneFrameSequence("ideal", 5, /*noise=*/false);
   SequenceReader reader(folder);
@@ -539,7 +529,6 @@ double MeanContourResidualAtTheTruth(bool rim_offset) {
   TrackerOptions options;
   options.outer_iterations = 1;
   options.free_space_min_px = 1e9;
-  options.contour_rim_offset = rim_offset;
   options.outline_edge_bleed_px = 0;  // ideal data: the sensor's edge is the body's
   Tracker tracker(model, shape, options);
   Image<std::uint16_t> depth;
@@ -550,11 +539,15 @@ double MeanContourResidualAtTheTruth(bool rim_offset) {
   skinner.SetPose(truth);
   Eigen::VectorXd posed;
   skinner.PoseVertices(posed);
+  std::vector<ContourCorrespondence> outline_matches;
+  if (outline) tracker.OutlineMatches(&outline_matches);
+  const std::span<const ContourCorrespondence> matches =
+      outline ? std::span<const ContourCorrespondence>(outline_matches) : tracker.contour_matches();
   double sum = 0;
-  for (const ContourCorrespondence& c : tracker.contour_matches())
+  for (const ContourCorrespondence& c : matches)
     sum += c.normal.dot(reader.info().camera.Project(posed.segment<3>(3 * c.vertex)) - c.pixel);
-  EXPECT_GT(tracker.contour_matches().size(), 100u);
-  return sum / static_cast<double>(std::max<std::size_t>(tracker.contour_matches().size(), 1));
+  EXPECT_GT(matches.size(), 100u);
+  return sum / static_cast<double>(std::max<std::size_t>(matches.size(), 1));
 }
 
 // A silhouette vertex lies up to half a triangle inside the render's outline, so matching the
@@ -590,7 +583,6 @@ OutlineResidual MeanOutlineResidual(double bleed_px, double arm_extra_px = 0) {
   TrackerOptions options;
   options.outline_edge_bleed_px = bleed_px;
   options.outline_arm_extra_bleed_px = arm_extra_px;
-  options.outline_edge_in_tracking = false;  // the same pose for every bleed_px
   Tracker tracker(model, shape, options);
   Image<std::uint16_t> depth;
   reader.ReadDepth(0, depth);
