@@ -339,6 +339,12 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
     for (const std::string& name : EvaluatedMeasurementNames()) {
       MeasurementError m;
       m.name = name;
+      // null: the fit never saw the site (measurements_unavailable says why); nothing to score.
+      if (fitted.contains(name) && fitted[name].is_null()) {
+        m.available = false;
+        out.measurements.push_back(m);
+        continue;
+      }
       m.fitted_cm = FiniteNumber(Member(fitted, name, result_file, "measurements_cm"), result_file,
                                  "measurements_cm." + name);
       m.true_cm = FiniteNumber(Member(truth, name, gt_file, "measurements_cm"), gt_file,
@@ -436,9 +442,11 @@ Evaluation Evaluate(std::vector<SequenceEvaluation> sequences, const EvaluationO
     std::vector<double> errors_cm;
     std::vector<double> absolute_cm;
     for (const int i : measured) {
+      if (!out.sequences[i].measurements[k].available) continue;
       errors_cm.push_back(out.sequences[i].measurements[k].error_cm);
       absolute_cm.push_back(std::abs(errors_cm.back()));
     }
+    if (errors_cm.empty()) continue;  // unavailable in every result
     MeasurementAccuracy a;
     a.name = names[k];
     a.sequences = static_cast<int>(errors_cm.size());
@@ -469,11 +477,14 @@ Evaluation Evaluate(std::vector<SequenceEvaluation> sequences, const EvaluationO
     for (std::size_t k = 0; k < names.size(); ++k) {
       std::vector<double> values_cm;
       for (const int i : g.sequences)
-        values_cm.push_back(out.sequences[i].measurements[k].fitted_cm);
+        if (out.sequences[i].measurements[k].available)
+          values_cm.push_back(out.sequences[i].measurements[k].fitted_cm);
+      if (values_cm.size() < 2) continue;
       const MeasurementSpread spread{names[k], Mean(values_cm), SampleStandardDeviation(values_cm)};
       if (IsGirth(names[k])) girth_sd_cm.push_back(spread.standard_deviation_cm);
       g.measurements.push_back(spread);
     }
+    if (girth_sd_cm.empty()) continue;
     g.mean_standard_deviation_cm = Mean(girth_sd_cm);
     group_means_cm.push_back(g.mean_standard_deviation_cm);
     out.repeatability.push_back(std::move(g));
@@ -493,8 +504,10 @@ nlohmann::json EvaluationToJson(const Evaluation& evaluation) {
     if (!s.measurements.empty()) {
       measurements = nlohmann::json::object();
       for (const MeasurementError& m : s.measurements) {
-        measurements[m.name] = {
-            {"fitted", m.fitted_cm}, {"true", m.true_cm}, {"error", m.error_cm}};
+        measurements[m.name] = m.available ? nlohmann::json{{"fitted", m.fitted_cm},
+                                                            {"true", m.true_cm},
+                                                            {"error", m.error_cm}}
+                                           : nlohmann::json(nullptr);
       }
     }
     sequences.push_back({{"result", s.result_file},
@@ -556,6 +569,10 @@ std::string EvaluationTable(const Evaluation& evaluation) {
     } else {
       Appendf(out, "  %-10s %10s %10s %10s\n", "measure", "fitted cm", "true cm", "error cm");
       for (const MeasurementError& m : s.measurements) {
+        if (!m.available) {
+          Appendf(out, "  %-10s %10s %10s %10s\n", m.name.c_str(), "n/a", "", "");
+          continue;
+        }
         Appendf(out, "  %-10s %10.2f %10.2f %+10.2f\n", m.name.c_str(), m.fitted_cm, m.true_cm,
                 m.error_cm);
       }

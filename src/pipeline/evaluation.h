@@ -71,6 +71,9 @@ struct MeasurementError {
   double fitted_cm = 0.0;
   double true_cm = 0.0;
   double error_cm = 0.0;  // fitted - true
+  // false: the fit reported the measurement unavailable (null: its site never in view); it
+  // enters no accuracy or repeatability figure.
+  bool available = true;
 };
 
 struct JointError {

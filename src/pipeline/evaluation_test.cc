@@ -195,6 +195,29 @@ Evaluation FiveSequences() {
   return Evaluate(sequences, EvaluationOptions{});
 }
 
+// A measurement a fit reports unavailable (null: its site never in view) enters no accuracy
+// figure: the stature unavailable in two of three results is scored on the third alone, and one
+// unavailable in every result is not scored at all.
+TEST(Evaluation, UnavailableMeasurementsAreLeftOut) {
+  const nlohmann::json gt = MakeGt(7);
+  const std::map<std::string, double> errors = {{"chest", 0.1},     {"waist", 0.2},
+                                                {"hips", 0.3},      {"thigh", 0.4},
+                                                {"upper_arm", 0.1}, {"height", 1.0}};
+  std::vector<SequenceEvaluation> sequences;
+  for (int k = 0; k < 3; ++k) {
+    nlohmann::json result = MakeResult(gt, errors);
+    if (k < 2) result["measurements_cm"]["height"] = nullptr;
+    result["measurements_cm"]["thigh"] = nullptr;
+    sequences.push_back(EvaluateSequence(result, "r.json", gt, "gt.json"));
+  }
+  const Evaluation e = Evaluate(sequences, EvaluationOptions{});
+  EXPECT_EQ(AccuracyOf(e, "height").sequences, 1);
+  EXPECT_NEAR(AccuracyOf(e, "height").mean_error_cm, 1.0, 1e-9);
+  EXPECT_EQ(AccuracyOf(e, "chest").sequences, 3);
+  for (const MeasurementAccuracy& a : e.accuracy) EXPECT_NE(a.name, "thigh");
+  EXPECT_TRUE(EvaluationToJson(e)["sequences"][0]["measurements_cm"]["thigh"].is_null());
+}
+
 TEST(Evaluation, IsoVerdictNeedsTheWholeIntervalWithinTheLimit) {
   const Evaluation e = FiveSequences();
   EXPECT_EQ(e.sequences_with_measurements, 5);

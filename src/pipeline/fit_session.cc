@@ -45,6 +45,8 @@ std::string RejectionReason(const TrackerSummary& s, const FitOptions& fit, int 
                             double recent_m, double failure_ratio) {
   if (!s.person_found) return "no person found";
   if (s.overlap < fit.min_frame_overlap) return "overlap below min_frame_overlap";
+  if (s.explained < fit.min_frame_explained)
+    return "the model explains less of the person than min_frame_explained";
   if (used >= fit.warmup_frames &&
       s.discrepancy_m > std::max(fit.max_frame_discrepancy_m, failure_ratio * recent_m))
     return "depth discrepancy above max_frame_discrepancy_m and the recent frames'";
@@ -244,11 +246,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     reader.ReadDepth(0, first);
     Tracker finder(model, Eigen::VectorXd(), settings.tracker, prior);
     finder.SetBackground(background);
-    result.start_stature_m =
-        finder
-            .FindPerson(first, info.depth_scale, info.camera,
-                        FramePath(reader.folder(), info.depth_pattern, 0))
-            .stature_m;
+    result.start_stature_m = finder
+                                 .FindPerson(first, info.depth_scale, info.camera,
+                                             FramePath(reader.folder(), info.depth_pattern, 0))
+                                 .stature_m;
     if (result.start_stature_m > 0)
       result.start_shape = ShapeFromStature(model, result.start_stature_m);
   }

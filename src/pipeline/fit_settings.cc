@@ -103,6 +103,7 @@ std::vector<Binding> Bindings(FitSettings& s) {
       {"fit", "final_shape_from_all_frames", &f.final_shape_from_all_frames},
       {"fit", "shape_tolerance", &f.shape_tolerance},
       {"fit", "min_frame_overlap", &f.min_frame_overlap},
+      {"fit", "min_frame_explained", &f.min_frame_explained},
       {"fit", "max_frame_discrepancy_m", &f.max_frame_discrepancy_m},
       {"fit", "warmup_frames", &f.warmup_frames},
       {"fit", "skeleton_scaling", &f.skeleton_scaling},
@@ -122,6 +123,8 @@ void FitOptions::Check() const {
   require(offline_passes >= 1, "offline_passes must be >= 1");
   require(shape_tolerance > 0, "shape_tolerance must be > 0");
   require(min_frame_overlap >= 0 && min_frame_overlap <= 1, "min_frame_overlap must be in [0, 1]");
+  require(min_frame_explained >= 0 && min_frame_explained <= 1,
+          "min_frame_explained must be in [0, 1]");
   require(max_frame_discrepancy_m > 0, "max_frame_discrepancy_m must be > 0");
   require(warmup_frames >= 0, "warmup_frames must be >= 0");
   require(texture_stride >= 1, "texture_stride must be >= 1");

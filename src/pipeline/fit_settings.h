@@ -37,6 +37,10 @@ struct FitOptions {
   // §2.7: frames whose tracking failed give no modelling constraints: overlap below this (the
   // paper's 45 %) or a depth discrepancy (TrackerSummary) above max_frame_discrepancy_m.
   double min_frame_overlap = 0.45;
+  // ... or that explains less than this share of the person mask (TrackerSummary::explained;
+  // FitQualityOptions::min_explained, the same half): a body crouched or fallen to the floor,
+  // or a track on something else. Simulated frames explain 0.84-0.95.
+  double min_frame_explained = 0.5;
   double max_frame_discrepancy_m = 0.04;
   // Online: the first frames only track (the shape is not solved before this many frames were
   // accumulated, so one noisy frame does not set it).
