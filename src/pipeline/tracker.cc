@@ -907,6 +907,15 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
             *StartPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
       });
     }
+    // The starts hold both arms alike; one arm raised, or held otherwise, is looked for with the
+    // recovery's arm hypotheses (charged for their motion from this frame's own pose).
+    previous_ = pose;
+    const double frame_ms = summary_.total_ms;
+    TrackerSummary best_summary = summary_;
+    double extra_ms = 0;
+    SaveAttempt(best_attempt_);
+    TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_summary, extra_ms);
+    KeepAttempt(best_attempt_, best_summary, frame_ms + extra_ms, pose);
   } else {
     Eigen::VectorXd predicted = previous_;
     // Only the root: the body's global motion is smooth, while extrapolating joint angles would
