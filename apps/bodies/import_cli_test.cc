@@ -14,6 +14,7 @@
 #include <string>
 
 #include "io/sequence.h"
+#include "testing/run_program.h"
 #include "testing/shared_data.h"
 #include "testing/temp_folder.h"
 
@@ -22,28 +23,11 @@ namespace {
 namespace fs = std::filesystem;
 using bodies::testing::TempFolder;
 
-struct CliRun {
-  int status = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using CliRun = bodies::testing::ProgramRun;
 
-CliRun RunBodies(const std::string& args, const TempFolder& folder) {
-  const std::string err_file = folder.File("stderr.txt");
-  const std::string command = std::string(BODIES_EXE) + " " + args + " 2>" + err_file;
-  CliRun run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    run.out.append(buffer.data(), n);
-  const int raw = pclose(pipe);
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(err_file);
-  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  fs::remove(err_file);
-  return run;
+// The built program with `args` (the folder is the caller's; stderr goes through RunProgram's).
+CliRun RunBodies(const std::string& args, const TempFolder& /*folder*/) {
+  return bodies::testing::RunProgram(std::string(BODIES_EXE) + " " + args);
 }
 
 nlohmann::json ImportRecord(const std::string& sequence) {

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "io/sequence.h"
+#include "testing/input_error.h"
 #include "testing/shared_data.h"
 #include "testing/temp_folder.h"
 
@@ -22,15 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempFolder;
 
-template <typename Read>
-std::string ErrorOf(Read read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 // A 16-bit depth PNG whose pixel (x, y) holds base + 10 x + y.
 void WriteDepthPng(const std::string& path, int width, int height, int base) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "testing/input_error.h"
 #include "testing/shared_data.h"
 #include "testing/temp_folder.h"
 
@@ -16,15 +17,7 @@ namespace {
 
 using testing::TempFolder;
 
-template <typename Read>
-std::string ErrorOf(Read read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 // An organized cloud seen by a pinhole camera (fx, fy, cx, cy): a slanted plane 1-2 m away, with
 // every 7th point missing (NaN) and a colour that encodes the pixel.

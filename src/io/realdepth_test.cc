@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "testing/input_error.h"
 #include "testing/temp_folder.h"
 
 namespace bodies {
@@ -19,16 +20,7 @@ void WriteText(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-// The message of the InputError that `read` throws ("" when it throws none).
-template <typename Read>
-std::string ErrorOf(Read read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 TEST(RawDepth16, ReadsLittleEndianRowMajorValues) {
   TempFolder folder;

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "model/body_model.h"
+#include "testing/input_error.h"
 #include "testing/temp_folder.h"
 
 namespace bodies {
@@ -17,15 +18,7 @@ namespace {
 
 using testing::TempFolder;
 
-template <typename Read>
-std::string ErrorOf(Read read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 int Joint(const std::string& name) {
   const auto& names = TrackerJointNames();
