@@ -27,8 +27,9 @@ namespace {
 
 int Run(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: person_probe SEQ_DIR OUT_DIR [--model SPEC] [--frames A,B] "
-                         "[--no-background]\n");
+    std::fprintf(stderr,
+                 "usage: person_probe SEQ_DIR OUT_DIR [--model SPEC] [--frames A,B] "
+                 "[--no-background]\n");
     return 2;
   }
   const std::string folder = argv[1];
@@ -77,9 +78,9 @@ int Run(int argc, char** argv) {
       std::printf(
           "  region %3d: %6d px at (%4.0f, %4.0f) z %.2f m, heights %.2f..%.2f m, width %.2f m, "
           "cut t%d b%d l%d r%d, moving %.2f, iou %.3f, score %.3f%s\n",
-          b.label, b.pixels, b.centroid_px.x(), b.centroid_px.y(), b.median_depth_m,
-          b.min_height_m, b.max_height_m, b.lateral_extent(), b.on_top > 0, b.on_bottom > 0,
-          b.on_left > 0, b.on_right > 0, b.moving_fraction(), r.iou, r.score,
+          b.label, b.pixels, b.centroid_px.x(), b.centroid_px.y(), b.median_depth_m, b.min_height_m,
+          b.max_height_m, b.lateral_extent(), b.on_top > 0, b.on_bottom > 0, b.on_left > 0,
+          b.on_right > 0, b.moving_fraction(), r.iou, r.score,
           start.found && b.label == start.blob.label ? "  <- chosen" : "");
     }
     // Overlay: the depth in grey, the chosen region green, the other scored regions red.
@@ -88,7 +89,8 @@ int Run(int argc, char** argv) {
     for (int y = 0; y < image.rows; ++y) {
       for (int x = 0; x < image.cols; ++x) {
         const float d = z(x, y);
-        const auto grey = static_cast<std::uint8_t>(d > 0 ? std::clamp(255 - d * 45, 30.0f, 255.0f) : 0);
+        const auto grey =
+            static_cast<std::uint8_t>(d > 0 ? std::clamp(255 - d * 45, 30.0f, 255.0f) : 0);
         cv::Vec3b c(grey, grey, grey);
         if (start.found && tracker.person_mask()(x, y) != 0) c = cv::Vec3b(0, grey, 0);
         image.at<cv::Vec3b>(y, x) = c;

@@ -111,9 +111,9 @@ TEST(PersonSearch, TakesTheSubjectAmongFurniture) {
   ASSERT_TRUE(s.start.found);
   EXPECT_TRUE(s.torso_on_mask);
   EXPECT_GE(s.start.regions.size(), 2u);  // the furniture was scored, and lost
-  // The chair beside the subject joins their region (IoU 0.39 at 320x240); a far table explains
-  // about as well (0.41 at 640x480), and the nearer region wins.
-  EXPECT_GT(s.start.iou, 0.3);
+  // The chair beside the subject joins their region; the body moved sideways onto the subject
+  // explains it (0.60; 0.39 at the region's centroid, where a far table's 0.41 was as good).
+  EXPECT_GT(s.start.iou, 0.5);
 }
 
 TEST(PersonSearch, TakesTheFrontPersonWhenASecondStandsBehind) {

@@ -15,6 +15,9 @@ namespace {
 
 // A person's left-minus-right shoulder vector shorter than this gives no usable facing direction.
 constexpr double kMinShoulderSpanM = 0.05;
+// The best start of a region is also tried this far to either side (metres): half a body's
+// width each way, in steps finer than its limbs.
+constexpr double kSideOffsetsM[] = {-0.3, -0.2, -0.1, 0.1, 0.2, 0.3};
 
 // Lowest and highest point of 3V posed vertices along `height` (a floor height, or up . p).
 template <typename Height>
@@ -170,22 +173,16 @@ Tracker::PersonStart Tracker::SearchPerson() {
       continue;
     Scored s;
     s.blob = b;
-    const std::size_t arms = options_.search.arm_elevations_rad.size();
-    for (std::size_t a = 0; a <= arms; ++a) {  // a == arms: the rest pose
-      Eigen::VectorXd pose = upright;
-      if (a < arms) {
-        const double elevation = options_.search.arm_elevations_rad[a];
-        if (!SetArm(0, {elevation, false}, pose) || !SetArm(1, {elevation, false}, pose)) continue;
-      }
-      PlaceOnBlob(blob, /*use_floor=*/true, pose);
+    // Renders posed_ (the body placed) and scores it on the region: the mean of the silhouette
+    // IoU and of the share of the render on the region, so that a person joined to the chair
+    // beside them is still explained.
+    const auto score = [&]() -> double {
       MeshView view;
       view.vertices =
           std::span<const double>(posed_.data(), static_cast<std::size_t>(posed_.size()));
       view.triangles = model_.triangles;
       rasterizer_.Render(camera_, Eigen::Isometry3d::Identity(),
                          std::span<const MeshView>(&view, 1), render_);
-      // The mean of the silhouette IoU of the render and the region and of the share of the
-      // render on the region: a person joined to the chair beside them is still explained.
       long both = 0, either = 0, rendered_pixels = 0;
       for (int y = 0; y < height; ++y) {
         const std::int32_t* l_row = labels.row(y);
@@ -198,13 +195,42 @@ Tracker::PersonStart Tracker::SearchPerson() {
           rendered_pixels += rendered;
         }
       }
-      const double iou = either > 0 ? 0.5 * static_cast<double>(both) *
-                                          (1.0 / static_cast<double>(either) +
-                                           1.0 / static_cast<double>(std::max(rendered_pixels, 1L)))
-                                    : 0;
+      return either > 0 ? 0.5 * static_cast<double>(both) *
+                              (1.0 / static_cast<double>(either) +
+                               1.0 / static_cast<double>(std::max(rendered_pixels, 1L)))
+                        : 0;
+    };
+    const std::size_t arms = options_.search.arm_elevations_rad.size();
+    for (std::size_t a = 0; a <= arms; ++a) {  // a == arms: the rest pose
+      Eigen::VectorXd pose = upright;
+      if (a < arms) {
+        const double elevation = options_.search.arm_elevations_rad[a];
+        if (!SetArm(0, {elevation, false}, pose) || !SetArm(1, {elevation, false}, pose)) continue;
+      }
+      PlaceOnBlob(blob, /*use_floor=*/true, pose);
+      const double iou = score();
       if (iou > s.iou) {
         s.iou = iou;
         s.pose = pose;
+      }
+    }
+    // The region's centroid is pulled off the person by what joins them (a chair beside them):
+    // the best pose is also tried moved sideways, and kept where it explains the most.
+    if (s.pose.size() > 0) {
+      const Eigen::Vector3d up =
+          floor ? floor_.normal_in_camera.cast<double>().eval() : Eigen::Vector3d(0, -1, 0);
+      const Eigen::Vector3d side = (Eigen::Vector3d::UnitX() - up.x() * up).normalized();
+      const Eigen::VectorXd centred = s.pose;
+      for (const double offset : kSideOffsetsM) {
+        Eigen::VectorXd pose = centred;
+        pose.head<3>() += offset * side;
+        skinner_.SetPose(pose);
+        skinner_.PoseVertices(posed_);
+        const double iou = score();
+        if (iou > s.iou) {
+          s.iou = iou;
+          s.pose = pose;
+        }
       }
     }
     if (s.pose.size() == 0) continue;
