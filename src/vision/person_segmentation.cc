@@ -54,8 +54,8 @@ void PersonSegmenter::MarkEligible(const OrganizedPoints& points, const FloorPla
   labels_.Fill(0);
   queue_.reserve(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
   const bool remove_floor = floor != nullptr && floor->found();
-  const bool has_background = background_m != nullptr && background_m->width() == width &&
-                              background_m->height() == height;
+  const bool has_background =
+      background_m != nullptr && background_m->width() == width && background_m->height() == height;
   for (int y = 0; y < height; ++y) {
     const float* z_row = points.depth_m().row(y);
     const Eigen::Vector3f* p_row = points.points().row(y);
@@ -128,8 +128,7 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
 
 int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const FloorPlane* floor,
                                       std::span<const Eigen::Vector3f> seeds_in_camera,
-                                      Image<std::uint8_t>* mask,
-                                      const Image<float>* background_m) {
+                                      Image<std::uint8_t>* mask, const Image<float>* background_m) {
   BODIES_CHECK(mask != nullptr, "null output");
   MarkEligible(points, floor, background_m);
   const bool has_background = background_m != nullptr && background_m->size() == labels_.size();
