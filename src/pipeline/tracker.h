@@ -38,11 +38,12 @@ namespace bodies {
 
 // The seedless start (Tracker::FindPerson): which depth region of the frame is the person. Each
 // region of a plausible size (PersonSegmenter::LabelBlobs) is explained by the body, placed
-// upright on it in a few arm poses and rendered; a region's score is the best silhouette IoU
-// of those renders times 1 + motion_weight times its share of pixels in front of the static
-// background (what moved over the sequence; the moving arm of a person standing still explains
-// little and stays below their body). Chairs, walls and boxes explain badly and never move;
-// docs/2026-12-19-person-detection.md has the measurements.
+// upright on it in a few arm poses (the best also moved sideways) and rendered; a render's fit
+// ("iou" below) is the mean of its silhouette IoU with the region and of its share on the region,
+// and a region's score is its best fit times 1 + motion_weight times its share of pixels in
+// front of the static background (what moved over the sequence; the moving arm of a person
+// standing still explains little and stays below their body). Chairs, walls and boxes explain
+// badly and never move; docs/2026-12-19-person-detection.md has the measurements.
 struct PersonSearchOptions {
   // Regions smaller than this share of the image are not scored (600 px at 640x480; a person
   // 4.5 m away covers about 8000).
