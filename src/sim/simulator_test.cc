@@ -422,8 +422,9 @@ TEST(Simulator, UpperFramingCutsTheBodyAtTheBottomAndKeepsTheHead) {
   EXPECT_LT(top_row, static_cast<int>(o.min_edge_margin_px) + 10);
   EXPECT_FALSE(sites["height"].get<bool>());
   EXPECT_TRUE(sites["chest"].get<bool>());
-  for (const auto& [site, in_view] :
-       Simulate(OneIdealFrameOptions(), "full").gt["scene"]["sites_in_view"].items())
+  // Held in a variable: a range-for over a temporary's member reads freed memory.
+  const Simulated full = Simulate(OneIdealFrameOptions(), "full");
+  for (const auto& [site, in_view] : full.gt["scene"]["sites_in_view"].items())
     EXPECT_TRUE(in_view.get<bool>()) << site << " out of view in full framing";
 }
 
