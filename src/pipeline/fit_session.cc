@@ -231,6 +231,9 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   result.start_shape = Eigen::VectorXd::Zero(model.num_shapes());
   // Without landmarks the person is found with what moves over the sequence, too.
   const Image<float> background = landmarks ? Image<float>() : SequenceBackground(reader, count);
+  // The mean shape until the start shape is known (the person search below uses it).
+  Tracker tracker(model, Eigen::VectorXd(), settings.tracker, prior);
+  tracker.SetBackground(background);
   const bool track_only = options.fixed_shape.has_value();
   if (track_only) {
     BODIES_CHECK(options.fixed_shape->size() == model.num_shapes(), "fixed shape of wrong size");
@@ -244,9 +247,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     // with the 1.7 m mean shape failed on every frame.
     Image<std::uint16_t> first;
     reader.ReadDepth(0, first);
-    Tracker finder(model, Eigen::VectorXd(), settings.tracker, prior);
-    finder.SetBackground(background);
-    result.start_stature_m = finder
+    result.start_stature_m = tracker
                                  .FindPerson(first, info.depth_scale, info.camera,
                                              FramePath(reader.folder(), info.depth_pattern, 0))
                                  .stature_m;
@@ -259,8 +260,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   Modeler modeler(model, modeler_options);
   modeler.SetShape(result.start_shape);
   Eigen::VectorXd shape = result.start_shape;
-  Tracker tracker(model, shape, settings.tracker, prior);
-  tracker.SetBackground(background);
+  tracker.SetShape(shape);
 
   Image<std::uint16_t> depth;
   Eigen::VectorXd joints;
@@ -292,7 +292,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
                                      landmarks ? &features : nullptr, source);
       frame.summary = tracker.summary();
       frame.top_cut = frame.summary.person_found && ReachesTopEdge(tracker.person_mask());
-      if (frame.summary.person_found) {
+      if (frame.summary.person_found && !sites.AllSeen()) {
         tracker.skinner().PoseVertices(posed);
         sites.AddFrame(posed, info.camera);
       }

@@ -80,6 +80,12 @@ void SiteVisibility::AddFrame(const Eigen::VectorXd& posed, const PinholeCamera&
   }
 }
 
+bool SiteVisibility::AllSeen() const {
+  for (std::size_t s = 0; s < vertices_.size(); ++s)
+    if (!vertices_[s].empty() && seen_[s] == 0) return false;
+  return true;
+}
+
 std::string SiteVisibility::UnavailableReason(const std::string& name) const {
   const auto unseen = [&](MeasurementSite site) { return frames_seen(site) == 0; };
   if (name == "height") {

@@ -37,6 +37,8 @@ class SiteVisibility {
   void AddFrame(const Eigen::VectorXd& posed, const PinholeCamera& camera);
 
   int frames_seen(MeasurementSite site) const { return seen_[static_cast<std::size_t>(site)]; }
+  // Every site (with vertices) seen at least once: further frames change no verdict.
+  bool AllSeen() const;
   // Why the measurement `name` (MeasurementsToJson's keys) is unavailable, or "" when its site
   // (for "height": the head and the soles) was seen in at least one frame.
   std::string UnavailableReason(const std::string& name) const;

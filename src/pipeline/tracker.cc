@@ -1065,8 +1065,12 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
   const FloorPlane* floor = floor_.found() ? &floor_ : nullptr;
   summary_.mask_pixels = segmenter_.SegmentFromSeeds(points_, floor, seeds_, &mask_,
                                                      track_moving_ ? &background_m_ : nullptr);
-  if (summary_.mask_pixels == 0)
-    summary_.mask_pixels = segmenter_.SegmentStandingPerson(points_, floor, &mask_);
+  // Nothing at the previous pose: the person search's region (the start's evidence), if any.
+  if (summary_.mask_pixels == 0) {
+    const PersonStart found = SearchPerson();
+    summary_.mask_pixels = found.found ? found.blob.pixels : 0;
+    if (!found.found) mask_.Fill(0);
+  }
   contour_extractor_.Extract(points_.depth_m(), mask_, &depth_contour_);
   if (options_.use_contour) {
     ComputeFreeSpace();
