@@ -15,6 +15,7 @@ PACKAGES=(
   libtinygltf-dev libstb-dev         # glTF writing/reading
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
   clang-format                       # format check in the test script
+  clang libclang-rt-14-dev llvm      # sanitizer build, libFuzzer, symbolized reports
 )
 
 missing=()
