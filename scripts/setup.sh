@@ -16,7 +16,11 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
   clang-format                       # format check in the test script
   clang libclang-rt-14-dev llvm      # sanitizer build, libFuzzer, symbolized reports
+  chromium                           # report.html's browser test (headless)
 )
+# Node.js bundles report.html's three.js viewer at build time and runs the browser and glTF
+# validator tests; any Node.js >= 18 will do, so one already installed is kept.
+command -v node > /dev/null || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -28,6 +32,13 @@ if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The npm packages of package-lock.json (three, esbuild, playwright-core, gltf-validator), again
+# only when the lock file changed since the last install.
+if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
+  echo "setup: npm ci"
+  npm ci --no-audit --no-fund
 fi
 
 if [ "${1:-}" != "--no-build" ]; then
