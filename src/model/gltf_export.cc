@@ -24,6 +24,9 @@ constexpr double kMaterialRoughness = 0.7;
 // Buffer views start on 4-byte boundaries (glTF: accessor offsets are multiples of the
 // component size, at most 4 bytes here).
 constexpr std::size_t kBufferAlignment = 4;
+// The first 8 bytes of every PNG file (PNG specification, section 5.2).
+constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P',  'N',  'G',
+                                                        '\r', '\n', 0x1a, '\n'};
 
 // Appends one tightly packed buffer view with a single accessor over it; returns the accessor.
 class BufferBuilder {
@@ -34,6 +37,20 @@ class BufferBuilder {
 
   int Add(const void* data, std::size_t bytes, int component_type, int type, std::size_t count,
           int target, std::vector<double> min = {}, std::vector<double> max = {}) {
+    tinygltf::Accessor accessor;
+    accessor.bufferView = AddView(data, bytes, target);
+    accessor.byteOffset = 0;
+    accessor.componentType = component_type;
+    accessor.type = type;
+    accessor.count = count;
+    accessor.minValues = std::move(min);
+    accessor.maxValues = std::move(max);
+    document_.accessors.push_back(accessor);
+    return static_cast<int>(document_.accessors.size()) - 1;
+  }
+
+  // A buffer view alone (an embedded image: no accessor, no target); returns the view.
+  int AddView(const void* data, std::size_t bytes, int target = 0) {
     std::vector<unsigned char>& buffer = document_.buffers[0].data;
     buffer.resize((buffer.size() + kBufferAlignment - 1) / kBufferAlignment * kBufferAlignment, 0);
     tinygltf::BufferView view;
@@ -44,17 +61,7 @@ class BufferBuilder {
     const auto* begin = static_cast<const unsigned char*>(data);
     buffer.insert(buffer.end(), begin, begin + bytes);
     document_.bufferViews.push_back(view);
-
-    tinygltf::Accessor accessor;
-    accessor.bufferView = static_cast<int>(document_.bufferViews.size()) - 1;
-    accessor.byteOffset = 0;
-    accessor.componentType = component_type;
-    accessor.type = type;
-    accessor.count = count;
-    accessor.minValues = std::move(min);
-    accessor.maxValues = std::move(max);
-    document_.accessors.push_back(accessor);
-    return static_cast<int>(document_.accessors.size()) - 1;
+    return static_cast<int>(document_.bufferViews.size()) - 1;
   }
 
   // Float vectors of `width` components (VEC2/VEC3/VEC4/SCALAR), with their bounds (glTF
@@ -97,6 +104,13 @@ void CheckInputs(const std::string& path, const BodyModel& model, const Eigen::V
                               std::to_string(model.num_shapes()));
   }
   if (!shape.allFinite()) ThrowInputError(path, "shape weights are not finite (NaN or inf)");
+  if (!options.base_color_png.empty()) {
+    if (model.corner_uvs.empty()) ThrowInputError(path, "a texture needs a model with UVs");
+    const bool png =
+        options.base_color_png.size() >= kPngSignature.size() &&
+        std::equal(kPngSignature.begin(), kPngSignature.end(), options.base_color_png.begin());
+    if (!png) ThrowInputError(path, "the base colour texture is not a PNG file");
+  }
   if (options.poses.empty()) return;
   if (!(options.fps > 0 && std::isfinite(options.fps))) {
     ThrowInputError(path, "animation fps must be positive, got " + std::to_string(options.fps));
@@ -344,6 +358,29 @@ void WriteGlb(const std::string& path, const BodyModel& model, const Eigen::Vect
   material.name = "body";
   material.pbrMetallicRoughness.baseColorFactor = {options.base_color[0], options.base_color[1],
                                                    options.base_color[2], options.base_color[3]};
+  if (!options.base_color_png.empty()) {
+    // The PNG in the buffer, sampled with mipmaps (a body seen whole is minified) and clamped:
+    // UV charts end inside the atlas, and the baker pads them with their border colours.
+    tinygltf::Image image;
+    image.name = "texture";
+    image.mimeType = "image/png";
+    image.bufferView =
+        buffers.AddView(options.base_color_png.data(), options.base_color_png.size());
+    document.images.push_back(image);
+    tinygltf::Sampler sampler;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    sampler.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    document.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.source = 0;
+    texture.sampler = 0;
+    document.textures.push_back(texture);
+    material.pbrMetallicRoughness.baseColorTexture.index = 0;
+    material.pbrMetallicRoughness.baseColorTexture.texCoord = 0;
+    material.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+  }
   material.pbrMetallicRoughness.metallicFactor = kMaterialMetallic;
   material.pbrMetallicRoughness.roughnessFactor = kMaterialRoughness;
   document.materials.push_back(material);

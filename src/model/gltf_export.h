@@ -37,12 +37,18 @@ struct GltfOptions {
   // Pose vectors (layout in skinning.h, model.pose_size() each); empty: no animation.
   std::vector<Eigen::VectorXd> poses;
   std::string animation_name = "motion";
-  // Linear RGBA base colour of the single material (a neutral skin tone).
+  // Linear RGBA base colour of the single material (a neutral skin tone) when untextured.
   Eigen::Vector4d base_color{0.8, 0.6, 0.5, 1.0};
+  // A PNG file's bytes: the base colour texture over the model's corner UVs, in the conventions
+  // of pipeline/texture_baker.h (row 0 is v = 1). Empty: untextured. Embedded in the glb's buffer
+  // as the material's baseColorTexture (TEXCOORD_0), with a white base colour factor so that the
+  // texture alone colours the body.
+  std::vector<unsigned char> base_color_png;
 };
 
 // Writes `path` (.glb). shape: S weights or empty (mean shape). Throws InputError naming `path`
-// for a wrong shape or pose size, non-finite values, fps <= 0, or an unwritable path.
+// for a wrong shape or pose size, non-finite values, fps <= 0, a texture that is not a PNG or a
+// texture for a model without UVs, or an unwritable path.
 void WriteGlb(const std::string& path, const BodyModel& model, const Eigen::VectorXd& shape,
               const GltfOptions& options = {});
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 #include <unistd.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -373,6 +374,76 @@ TEST(GlbExport, KeepsTheFourLargestInfluencesRenormalised) {
     EXPECT_NEAR(weights[4 * g + 3], 0.15 / 0.9, 1e-7);
   }
   EXPECT_GE(checked, 1);
+}
+
+// A 4 x 2 PNG whose texels are all different, so that a flipped or reordered read-back shows.
+std::vector<unsigned char> SmallPng() {
+  cv::Mat bgr(2, 4, CV_8UC3);
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 4; ++x) bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(10 * x, 100 + 50 * y, 200);
+  }
+  std::vector<unsigned char> png;
+  EXPECT_TRUE(cv::imencode(".png", bgr, png));
+  return png;
+}
+
+TEST(GlbExport, TextureIsEmbeddedAsTheBaseColourTextureOverTexcoord0) {
+  TempFolder folder;
+  const BodyModel model = SeamedCylinder();
+  GltfOptions options;
+  options.base_color_png = SmallPng();
+  WriteGlb(folder.File("textured.glb"), model, Eigen::VectorXd(), options);
+  const tinygltf::Model document = LoadGlb(folder.File("textured.glb"));
+
+  ASSERT_EQ(document.materials.size(), 1u);
+  const tinygltf::PbrMetallicRoughness& pbr = document.materials[0].pbrMetallicRoughness;
+  EXPECT_EQ(pbr.baseColorTexture.index, 0);
+  EXPECT_EQ(pbr.baseColorTexture.texCoord, 0);
+  EXPECT_EQ(pbr.baseColorFactor, (std::vector<double>{1, 1, 1, 1}));
+  EXPECT_EQ(document.meshes.at(0).primitives.at(0).attributes.count("TEXCOORD_0"), 1u);
+  ASSERT_EQ(document.textures.size(), 1u);
+  ASSERT_EQ(document.images.size(), 1u);
+  const tinygltf::Image& image = document.images[0];
+  EXPECT_EQ(image.mimeType, "image/png");
+  EXPECT_TRUE(image.uri.empty());
+  // The PNG's bytes, unchanged, in a buffer view of the glb's own buffer.
+  const tinygltf::BufferView& view = document.bufferViews.at(image.bufferView);
+  EXPECT_EQ(view.byteOffset % 4, 0u);
+  const std::vector<unsigned char>& buffer = document.buffers.at(view.buffer).data;
+  ASSERT_LE(view.byteOffset + view.byteLength, buffer.size());
+  EXPECT_EQ(std::vector<unsigned char>(buffer.begin() + static_cast<long>(view.byteOffset),
+                                       buffer.begin() + static_cast<long>(view.byteOffset) +
+                                           static_cast<long>(view.byteLength)),
+            options.base_color_png);
+  // tinygltf decodes it: row 0 first, RGB(A) in texel order.
+  EXPECT_EQ(image.width, 4);
+  EXPECT_EQ(image.height, 2);
+  ASSERT_GE(image.component, 3);
+  const auto texel = [&](int x, int y, int c) {
+    return static_cast<int>(image.image.at((y * image.width + x) * image.component + c));
+  };
+  EXPECT_EQ(texel(3, 0, 0), 200);
+  EXPECT_EQ(texel(3, 0, 1), 100);
+  EXPECT_EQ(texel(3, 0, 2), 30);
+  EXPECT_EQ(texel(1, 1, 1), 150);
+  ASSERT_EQ(document.samplers.size(), 1u);
+  EXPECT_EQ(document.textures[0].sampler, 0);
+  EXPECT_EQ(document.samplers[0].minFilter, TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR);
+}
+
+TEST(GlbExport, TextureThatIsNotAPngOrHasNoUvsThrowsInputError) {
+  TempFolder folder;
+  GltfOptions options;
+  options.base_color_png = {'G', 'I', 'F', '8', '9', 'a', 0, 0, 0};
+  EXPECT_THROW(WriteGlb(folder.File("gif.glb"), SeamedCylinder(), Eigen::VectorXd(), options),
+               InputError);
+  options.base_color_png = SmallPng();
+  CylinderModelOptions o;
+  o.rings = 4;
+  o.segments = 4;
+  EXPECT_THROW(WriteGlb(folder.File("plain.glb"), MakeCylinderModel(o), Eigen::VectorXd(), options),
+               InputError);
+  EXPECT_TRUE(folder.Empty());
 }
 
 TEST(GlbExport, BadInputThrowsInputErrorNamingThePathAndWritesNothing) {

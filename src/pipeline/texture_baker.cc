@@ -389,8 +389,8 @@ double TextureBaker::ObservedFraction() const {
   return static_cast<double>(observed) / static_cast<double>(texel_index_.size());
 }
 
-void WriteTexturePng(const std::string& path, const Image<Rgb8>& texture) {
-  if (texture.empty()) ThrowInputError(path, "the texture image is empty");
+std::vector<unsigned char> EncodeTexturePng(const Image<Rgb8>& texture) {
+  if (texture.empty()) ThrowInputError("texture", "the texture image is empty");
   cv::Mat bgr(texture.height(), texture.width(), CV_8UC3);
   for (int y = 0; y < texture.height(); ++y) {
     const Rgb8* in = texture.row(y);
@@ -398,7 +398,13 @@ void WriteTexturePng(const std::string& path, const Image<Rgb8>& texture) {
     for (int x = 0; x < texture.width(); ++x) out[x] = cv::Vec3b(in[x][2], in[x][1], in[x][0]);
   }
   std::vector<unsigned char> encoded;
-  if (!cv::imencode(".png", bgr, encoded)) ThrowInputError(path, "PNG encoding failed");
+  if (!cv::imencode(".png", bgr, encoded)) ThrowInputError("texture", "PNG encoding failed");
+  return encoded;
+}
+
+void WriteTexturePng(const std::string& path, const Image<Rgb8>& texture) {
+  if (texture.empty()) ThrowInputError(path, "the texture image is empty");
+  const std::vector<unsigned char> encoded = EncodeTexturePng(texture);
   WriteFileAtomically(path, std::string(encoded.begin(), encoded.end()));
 }
 

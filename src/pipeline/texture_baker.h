@@ -103,7 +103,11 @@ class TextureBaker {
   int frames_used_ = 0;
 };
 
-// Writes `texture` as a PNG (OpenCV's encoder, through WriteFileAtomically); InputError naming
+// `texture` as the bytes of a PNG file (OpenCV's encoder), e.g. for GltfOptions::base_color_png;
+// InputError when it is empty or cannot be encoded.
+std::vector<unsigned char> EncodeTexturePng(const Image<Rgb8>& texture);
+
+// Writes `texture` as a PNG (EncodeTexturePng, through WriteFileAtomically); InputError naming
 // the path when it cannot be written.
 void WriteTexturePng(const std::string& path, const Image<Rgb8>& texture);
 
