@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -31,9 +33,17 @@ void WriteFileAtomically(const std::string& path, const std::function<void(std::
     {
       std::ofstream out(temp, std::ios::binary | std::ios::trunc);
       if (!out) ThrowInputError(path, "cannot write (permission denied or read-only folder)");
+      errno = 0;
       write(out);
       out.flush();
-      if (!out) ThrowInputError(path, "write failed (disk full?)");
+      // A stream does not say why it failed; errno holds the last system call's reason (ENOSPC,
+      // EFBIG past ulimit -f, EIO).
+      if (!out)
+        ThrowOutputError(path, std::string("write failed: ") +
+                                   (errno != 0 ? std::strerror(errno) : "I/O error"));
+      out.close();
+      if (out.fail())
+        ThrowOutputError(path, "write failed on close: " + std::string(std::strerror(errno)));
     }
     fs::rename(temp, target, ec);
     if (ec) ThrowInputError(path, "cannot rename temporary file: " + ec.message());

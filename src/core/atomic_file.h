@@ -11,8 +11,9 @@
 namespace bodies {
 
 // Calls write(stream) on a temporary file next to `path`, then renames it to `path`. Throws
-// InputError naming `path` when the folder is not writable or the write fails; on any exception
-// the temporary file is removed.
+// InputError naming `path` when the folder does not exist or is not writable, OutputError when
+// the write itself fails (disk full, a file size limit); on any exception the temporary file is
+// removed.
 void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 // Same, for bytes already in memory.

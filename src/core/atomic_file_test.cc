@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -22,7 +23,8 @@ std::string ReadAll(const std::filesystem::path& p) {
 }
 
 TEST(AtomicFile, WritesContentAndLeavesNoTemporary) {
-  const auto dir = std::filesystem::temp_directory_path() / "bodies_atomic_test";
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("bodies_atomic_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   WriteFileAtomically((dir / "a.txt").string(), std::string("hello"));
@@ -30,10 +32,12 @@ TEST(AtomicFile, WritesContentAndLeavesNoTemporary) {
   int files = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
   EXPECT_EQ(files, 1);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(AtomicFile, FailedWriteKeepsOldFileAndRemovesTemporary) {
-  const auto dir = std::filesystem::temp_directory_path() / "bodies_atomic_test2";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("bodies_atomic_test2_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   WriteFileAtomically((dir / "a.txt").string(), std::string("old"));
@@ -47,6 +51,29 @@ TEST(AtomicFile, FailedWriteKeepsOldFileAndRemovesTemporary) {
   int files = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
   EXPECT_EQ(files, 1);
+  std::filesystem::remove_all(dir);
+}
+
+// A stream that fails as on a full disk (errno ENOSPC): an OutputError (the CLI exits 1, not 2)
+// naming the file and the system's reason, and no temporary left.
+TEST(AtomicFile, FailedStreamIsAnOutputErrorWithTheSystemsReason) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("bodies_atomic_full_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "a.txt").string();
+  try {
+    WriteFileAtomically(path, [](std::ostream& out) {
+      out << "partial";
+      errno = ENOSPC;
+      out.setstate(std::ios::badbit);
+    });
+    ADD_FAILURE() << "expected OutputError";
+  } catch (const OutputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": write failed: No space left on device");
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(AtomicFile, MissingFolderIsAnInputErrorNamingThePath) {

@@ -14,6 +14,10 @@ void ThrowInputError(const std::string& file, const std::string& problem, long l
   throw InputError(message);
 }
 
+void ThrowOutputError(const std::string& file, const std::string& problem) {
+  throw OutputError(file + ": " + problem);
+}
+
 void CheckFailed(const char* expr, const char* file, int line, const std::string& msg) {
   std::fprintf(stderr, "bodies: internal error: %s:%d: check '%s' failed: %s\n", file, line, expr,
                msg.c_str());
