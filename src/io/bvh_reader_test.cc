@@ -1,6 +1,7 @@
 #include "io/bvh_reader.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -42,11 +43,11 @@ Frame Time: 0.04
 class BvhReaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    path_ =
-        (fs::temp_directory_path() /
-         ("bodies_bvh_" +
-          std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".bvh"))
-            .string();
+    path_ = (fs::temp_directory_path() /
+             ("bodies_bvh_" +
+              std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+              std::to_string(::getpid()) + ".bvh"))
+                .string();
   }
   void TearDown() override { fs::remove(path_); }
   std::string Error(const std::string& text) {

@@ -5,10 +5,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_file.h"
+#include "io/frame_loss.h"
 
 namespace bodies {
 namespace {
@@ -112,9 +114,25 @@ LandmarksFile ReadLandmarksFile(const std::string& path) {
     ThrowInputError(path, "missing \"frames\" array");
   int previous_index = -1;
   for (std::size_t k = 0; k < frames->size(); ++k) {
-    file.frames.push_back(ParseFrame(path, (*frames)[k], k));
-    CheckFrame(path, file.frames.back(), file.joints.size(), previous_index);
-    previous_index = file.frames.back().index;
+    const json& item = (*frames)[k];
+    try {
+      LandmarksFrame frame = ParseFrame(path, item, k);
+      CheckFrame(path, frame, file.joints.size(), previous_index);
+      previous_index = frame.index;
+      file.frames.push_back(std::move(frame));
+    } catch (const InputError& e) {
+      SkippedLandmarksFrame skipped;
+      if (item.is_object() && item.contains("index") && item["index"].is_number_integer())
+        skipped.index = item["index"].get<int>();
+      skipped.problem = e.what();
+      file.skipped.push_back(std::move(skipped));
+    }
+  }
+  if (!file.skipped.empty() && TooManyUnreadableFrames(static_cast<int>(file.skipped.size()),
+                                                       static_cast<int>(frames->size()))) {
+    throw InputError(file.skipped.front().problem + " (and " +
+                     std::to_string(file.skipped.size() - 1) + " more of the " +
+                     std::to_string(frames->size()) + " frame entries malformed)");
   }
   return file;
 }

@@ -1,6 +1,7 @@
 #include "io/landmarks_file.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -18,7 +19,8 @@ class LandmarksFileTest : public ::testing::Test {
   void SetUp() override {
     folder_ = fs::temp_directory_path() /
               ("bodies_landmarks_" +
-               std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+               std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+               std::to_string(::getpid()));
     fs::remove_all(folder_);
     fs::create_directories(folder_);
   }
@@ -88,6 +90,35 @@ TEST_F(LandmarksFileTest, RejectsBadJsonAndConfidenceOutOfRange) {
                                                   {"index": 1, "positions": [null], "confidence": [0]}]})")
           .find("ascending"),
       std::string::npos);
+}
+
+// A long recording survives one bad entry: it is skipped (that frame is tracked without
+// landmarks) and listed with its problem; a second bad entry of ten is more than 10 %.
+TEST_F(LandmarksFileTest, OneMalformedEntryOfTenIsSkippedTwoAreRefused) {
+  const auto file_with = [](int bad_a, int bad_b) {
+    std::string text = R"({"joints": ["a"], "frames": [)";
+    for (int f = 0; f < 10; ++f) {
+      text += f > 0 ? ", " : "";
+      const bool bad = f == bad_a || f == bad_b;
+      text += R"({"index": )" + std::to_string(f) + R"(, "positions": [[0, )" +
+              (bad ? std::string(R"("x")") : std::string("0")) + R"(, 2]], "confidence": [1]})";
+    }
+    return text + "]}";
+  };
+  const LandmarksFile one = ReadLandmarksFile(Write(file_with(4, 4)));
+  ASSERT_EQ(one.frames.size(), 9u);
+  EXPECT_EQ(one.FindFrame(4), nullptr);
+  ASSERT_NE(one.FindFrame(5), nullptr);
+  EXPECT_DOUBLE_EQ(one.FindFrame(5)->positions[0]->z(), 2.0);
+  ASSERT_EQ(one.skipped.size(), 1u);
+  EXPECT_EQ(one.skipped[0].index, 4);
+  EXPECT_NE(
+      one.skipped[0].problem.find("landmarks.json: frames[4].positions[0]: expected a number"),
+      std::string::npos)
+      << one.skipped[0].problem;
+  const std::string two = ReadError(file_with(4, 7));
+  EXPECT_NE(two.find("landmarks.json: frames[4]"), std::string::npos) << two;
+  EXPECT_NE(two.find("and 1 more of the 10 frame entries malformed"), std::string::npos) << two;
 }
 
 TEST_F(LandmarksFileTest, WriteRejectsNonFinitePositions) {

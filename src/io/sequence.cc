@@ -1,8 +1,10 @@
 #include "io/sequence.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -87,7 +89,21 @@ void ReadBytes(const std::string& path, std::vector<unsigned char>& bytes) {
     ThrowInputError(path, "cannot read frame");
 }
 
+// Whether `bytes` start like a PNG but lack its end (the IEND chunk with its fixed CRC: 8 bytes
+// that compressed data matches by chance with odds of 2^-64): a file cut short. libpng would
+// report it on stderr before OpenCV returns its failure; found here it is one quiet InputError.
+bool IsTruncatedPng(const std::vector<unsigned char>& bytes) {
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static constexpr unsigned char kEnd[] = {'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (bytes.size() < sizeof(kSignature) ||
+      !std::equal(std::begin(kSignature), std::end(kSignature), bytes.begin()))
+    return false;
+  return std::search(bytes.begin(), bytes.end(), std::begin(kEnd), std::end(kEnd)) == bytes.end();
+}
+
 void Decode(const std::string& path, const std::vector<unsigned char>& bytes, cv::Mat& decoded) {
+  if (IsTruncatedPng(bytes))
+    ThrowInputError(path, "truncated PNG (the file ends before its IEND chunk)");
   // imdecode(buf, flags, &dst) leaves dst unchanged on failure and cannot report it, so decode
   // into a new matrix: one allocation per frame, small next to the PNG decoding itself.
   bool ok = false;
@@ -183,21 +199,30 @@ SequenceInfo ReadSequenceInfo(const std::string& folder) {
 
 SequenceReader::SequenceReader(const std::string& folder)
     : folder_(folder), info_(ReadSequenceInfo(folder)) {
+  std::string first_missing_depth;
+  std::string first_missing_rgb;
   for (int i = 0; i < info_.frames; ++i) {
     std::error_code ec;
     const std::string depth = FramePath(folder_, info_.depth_pattern, i);
     if (!fs::is_regular_file(depth, ec)) {
-      ThrowInputError(
-          depth, "missing frame (sequence.json says " + std::to_string(info_.frames) + " frames)");
+      if (missing_depth_++ == 0) first_missing_depth = depth;
     }
     if (info_.has_rgb()) {
       const std::string rgb = FramePath(folder_, info_.rgb_pattern, i);
       if (!fs::is_regular_file(rgb, ec)) {
-        ThrowInputError(
-            rgb, "missing frame (sequence.json says " + std::to_string(info_.frames) + " frames)");
+        if (missing_rgb_++ == 0) first_missing_rgb = rgb;
       }
     }
   }
+  const auto refuse = [&](const std::string& first, int missing) {
+    ThrowInputError(first, "missing frame: " + std::to_string(missing) + " of the " +
+                               std::to_string(info_.frames) +
+                               " frames sequence.json names are missing (more than " +
+                               std::to_string(kMaxUnreadableFramePercent) + " %)");
+  };
+  if (TooManyUnreadableFrames(missing_depth_, info_.frames))
+    refuse(first_missing_depth, missing_depth_);
+  if (TooManyUnreadableFrames(missing_rgb_, info_.frames)) refuse(first_missing_rgb, missing_rgb_);
   if (info_.has_landmarks()) landmarks_ = ReadLandmarksFile(Join(folder_, info_.landmarks));
 }
 
@@ -251,6 +276,16 @@ SequenceWriter::SequenceWriter(const std::string& folder, const SequenceInfo& in
   if (ec) ThrowInputError(folder_, "cannot create folder: " + ec.message());
   CreateFolderFor(FramePath(folder_, info_.depth_pattern, 0));
   if (info_.has_rgb()) CreateFolderFor(FramePath(folder_, info_.rgb_pattern, 0));
+  WriteInfo();
+}
+
+void SequenceWriter::Truncate(int frames) {
+  BODIES_CHECK(frames >= 1 && frames <= info_.frames, "truncated frame count out of range");
+  info_.frames = frames;
+  WriteInfo();
+}
+
+void SequenceWriter::WriteInfo() const {
   const json root = {{"format", kFormat},
                      {"fps", info_.fps},
                      {"width", info_.camera.width},
@@ -265,7 +300,7 @@ SequenceWriter::SequenceWriter(const std::string& folder, const SequenceInfo& in
                      {"rgb", info_.has_rgb() ? json(info_.rgb_pattern) : json(nullptr)},
                      {"frames", info_.frames},
                      {"landmarks", info_.has_landmarks() ? json(info_.landmarks) : json(nullptr)}};
-  WriteFileAtomically(path, root.dump(2) + "\n");
+  WriteFileAtomically(Join(folder_, kInfoFile), root.dump(2) + "\n");
 }
 
 void SequenceWriter::WriteDepth(int index, const Image<std::uint16_t>& depth) {

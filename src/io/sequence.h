@@ -15,6 +15,7 @@
 
 #include "core/camera.h"
 #include "core/image.h"
+#include "io/frame_loss.h"
 #include "io/landmarks_file.h"
 
 namespace bodies {
@@ -44,14 +45,19 @@ std::string FramePath(const std::string& folder, const std::string& pattern, int
 
 class SequenceReader {
  public:
-  // Reads sequence.json and the landmarks file (when named), and checks that every frame file
-  // exists, so that a truncated sequence fails here, not half-way through a fit.
+  // Reads sequence.json and the landmarks file (when named), and checks that the frame files
+  // exist: InputError naming the first missing one when more than kMaxUnreadableFramePercent of
+  // the depth (or RGB) frames are missing, so that a truncated sequence fails here, not half-way
+  // through a fit. Fewer missing frames are left to ReadDepth / ReadRgb (a lost frame).
   explicit SequenceReader(const std::string& folder);
 
   const std::string& folder() const { return folder_; }
   const SequenceInfo& info() const { return info_; }
   int num_frames() const { return info_.frames; }
   const LandmarksFile& landmarks() const { return landmarks_; }  // empty without a file
+  // How many depth / RGB frame files were missing when the reader was made.
+  int missing_depth_frames() const { return missing_depth_; }
+  int missing_rgb_frames() const { return missing_rgb_; }
 
   // Frame `index` in [0, num_frames()) into `depth` (raw units; multiply by depth_scale).
   // The output buffers are reused (no allocation once they have the frame's size; OpenCV's
@@ -65,6 +71,8 @@ class SequenceReader {
   std::string folder_;
   SequenceInfo info_;
   LandmarksFile landmarks_;
+  int missing_depth_ = 0;
+  int missing_rgb_ = 0;
   std::vector<unsigned char> file_bytes_;  // reused encoded PNG
   cv::Mat decoded_;                        // the last decoded PNG
 };
@@ -80,8 +88,13 @@ class SequenceWriter {
   void WriteRgb(int index, const Image<Rgb8>& rgb);
   // Writes info().landmarks (which must be set).
   void WriteLandmarks(const LandmarksFile& landmarks);
+  // Rewrites sequence.json with `frames` (1 <= frames <= info().frames): a writer stopped early
+  // (an interrupted simulation) leaves a valid sequence of the frames it wrote.
+  void Truncate(int frames);
 
  private:
+  void WriteInfo() const;  // sequence.json from info_
+
   std::string folder_;
   SequenceInfo info_;
   std::vector<unsigned char> encoded_;  // reused PNG encoding buffer

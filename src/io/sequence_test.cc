@@ -1,6 +1,7 @@
 #include "io/sequence.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -23,7 +24,8 @@ class SequenceTest : public ::testing::Test {
   void SetUp() override {
     folder_ = (fs::temp_directory_path() /
                ("bodies_seq_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())))
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(::getpid())))
                   .string();
     fs::remove_all(folder_);
     info_.fps = 25;
@@ -158,8 +160,42 @@ TEST_F(SequenceTest, RejectsFewerFrameFilesThanDeclared) {
   text.replace(text.find("\"frames\": 3"), 11, "\"frames\": 5");
   Overwrite("sequence.json", text);
   const std::string error = OpenError();
-  EXPECT_NE(error.find("000003.png: missing frame (sequence.json says 5 frames)"),
+  EXPECT_NE(error.find("000003.png: missing frame: 2 of the 5 frames sequence.json names are "
+                       "missing (more than 10 %)"),
             std::string::npos)
+      << error;
+}
+
+// One missing frame of ten (10 %) is a lost frame, not a refused sequence: the reader opens and
+// the read of that frame alone fails, naming it; two of ten are refused when the reader opens.
+TEST_F(SequenceTest, OneMissingFrameOfTenIsLeftToTheReadOfThatFrame) {
+  info_.frames = 10;
+  info_.rgb_pattern.clear();
+  info_.landmarks.clear();
+  {
+    SequenceWriter writer(folder_, info_);
+    const Image<std::uint16_t> depth(kWidth, kHeight, 1234);
+    for (int f = 0; f < info_.frames; ++f) writer.WriteDepth(f, depth);
+  }
+  fs::remove(Path("depth/000004.png"));
+  SequenceReader reader(folder_);
+  EXPECT_EQ(reader.missing_depth_frames(), 1);
+  Image<std::uint16_t> depth;
+  reader.ReadDepth(3, depth);
+  EXPECT_EQ(depth(1, 1), 1234);
+  try {
+    reader.ReadDepth(4, depth);
+    FAIL() << "frame 4 is missing";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000004.png: missing or unreadable frame"),
+              std::string::npos)
+        << e.what();
+  }
+  reader.ReadDepth(5, depth);
+  EXPECT_EQ(depth(1, 1), 1234);
+  fs::remove(Path("depth/000007.png"));
+  const std::string error = OpenError();
+  EXPECT_NE(error.find("000004.png: missing frame: 2 of the 10 frames"), std::string::npos)
       << error;
 }
 
