@@ -108,7 +108,8 @@ void AddDemoCommand(CLI::App& app) {
         report.fps, report.tracking_ms, report.modeling_ms, report.frames_used, report.frames);
     std::printf(
         "Outputs in %s: sequence/ (bodies-seq/1 with gt/), subject.glb (the truth), result/ "
-        "(result.json, body_rest.obj, body.glb, motion.bvh, tags.svg, texture.png), eval.json\n",
+        "(report.html to open in a browser, result.json, body_rest.obj, body.glb, motion.bvh, "
+        "tags.svg, texture.png), eval.json\n",
         args->out.c_str());
   });
 }

@@ -35,6 +35,7 @@
 #include "pipeline/fit_quality.h"
 #include "pipeline/fit_session.h"
 #include "pipeline/texture_baker.h"
+#include "report/report_page.h"
 #include "sim/simulator.h"
 #include "vision/contour_overlay.h"
 
@@ -339,13 +340,13 @@ FitReport RunFit(const FitRequest& request) {
   gltf.fps = reader.info().fps;
   for (const FitFrame& frame : fit.frames)
     gltf.poses.push_back(PoseInCamera(frame.pose, world_from_camera, root_head));
-  WriteGlb((staging / "body.glb").string(), model, fit.shape, gltf);
   WriteBvh((staging / "motion.bvh").string(), model, fit.shape, gltf.poses, gltf.fps);
   std::vector<std::pair<std::string, double>> tags;
   for (int k = 0; k < model.num_shapes(); ++k)
     tags.emplace_back(model.blendshape_names[k], fit.shape[k]);
   WriteTagCloudSvg((staging / "tags.svg").string(), tags);
   bool textured = false;
+  Image<Rgb8> texture;
   if (reader.info().has_rgb() && !model.corner_uvs.empty()) {
     TextureBaker baker(model, settings.texture);
     Image<Rgb8> rgb;
@@ -355,10 +356,20 @@ FitReport RunFit(const FitRequest& request) {
       skinner.SetPose(fit.frames[f].pose);
       baker.AddFrame(skinner, rgb, reader.info().camera);
     }
+    texture = baker.Finish();
     WriteTexturedObj((staging / "body_textured.obj").string(), model, skinner.rest_vertices(),
-                     baker.Finish(), "texture.png");
+                     texture, "texture.png");
     textured = true;
   }
+
+  // body.glb carries the texture (gltf_export.h), so it waits for the bake; report.html reads
+  // every file above and, when SEQ has gt/gt.json, compares with the truth (report_page.h).
+  if (textured) gltf.base_color_png = EncodeTexturePng(texture);
+  WriteGlb((staging / "body.glb").string(), model, fit.shape, gltf);
+  ReportOptions report_options;
+  report_options.sequence = request.sequence;
+  report_options.name = request.out;
+  WriteReportPage(staging.string(), (staging / "report.html").string(), report_options);
 
   output.Publish();
   for (const std::string& warning : fit.warnings)

@@ -17,6 +17,7 @@ void AddDemoCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddTrainPriorCommand(CLI::App& app);
 void AddImportCommand(CLI::App& app);
+void AddReportCommand(CLI::App& app);
 
 // Options shared by commands that take a body model.
 struct ModelOptions {

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   bodies::app::AddEvalCommand(app);
   bodies::app::AddTrainPriorCommand(app);
   bodies::app::AddImportCommand(app);
+  bodies::app::AddReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
