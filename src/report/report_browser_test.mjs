@@ -219,8 +219,13 @@ try {
 
   check(errors.length === 0, 'no console error: ' + errors.join(' | '));
   check(external.length === 0, 'no request off the machine: ' + external.join(' '));
+  const navigation = await page.evaluate(() => {
+    const n = performance.getEntriesByType('navigation')[0];
+    return {parsed: n.domContentLoadedEventEnd, loaded: n.loadEventEnd};
+  });
   const size = statSync(page_path).size;
-  console.log(`report.html: ${(size / 1e6).toFixed(2)} MB; ready (body drawn) ${
+  console.log(`report.html: ${(size / 1e6).toFixed(2)} MB; DOMContentLoaded ${
+      navigation.parsed.toFixed(0)} ms, load ${navigation.loaded.toFixed(0)} ms, ready (body drawn) ${
       Number(viewer.readyMs).toFixed(0)} ms after navigation start, ${wallMs} ms wall; body share ${
       shares.map((s) => (100 * s).toFixed(1) + ' %').join(', ')}, ${(100 * moved).toFixed(1)} % moved; chromium ${browser.version()}`);
 } finally {
