@@ -8,7 +8,9 @@
 // motion), motion.bvh, tags.svg, texture.png + body_textured.obj/.mtl (with RGB), overlays/*.png
 // (--overlays). Everything is written into a sibling staging folder renamed to DIR at the end, so
 // a failure leaves no half-written result. A fit whose quality verdict (pipeline/fit_quality.h) is
-// "failed" is a failure: nothing is written, exit 2.
+// "failed" is a failure: nothing is written, exit 2. An unreadable frame is a lost frame with a
+// warning (io/frame_loss.h). SIGINT or SIGTERM (core/interrupt.h) stops the fit after the frame at
+// hand: the result of the frames done is written, marked "interrupted": true.
 
 #include <cmath>
 #include <cstdio>
@@ -23,9 +25,11 @@
 #include "apps/bodies/progress_bar.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/json_file.h"
 #include "core/parallel.h"
 #include "energy/pose_prior.h"
+#include "io/frame_loss.h"
 #include "io/tag_cloud.h"
 #include "measure/measurements.h"
 #include "model/bvh_export.h"
@@ -236,11 +240,15 @@ FitReport RunFit(const FitRequest& request) {
     overlay_frames.push_back(static_cast<int>((static_cast<long>(k) * count) / request.overlays));
 
   if (!overlay_frames.empty()) fs::create_directories(staging / "overlays");
+  options.stop_requested = [] { return InterruptRequested(); };
   // Offline, a later pass's overlay of a frame replaces the earlier pass's.
+  int frames_done = 0;
   options.on_frame = [&](int pass, const FitFrame& fitted, const Tracker& tracker) {
     const int frame = fitted.index;
     if (request.progress) bar.Update(pass * count + frame + 1);
-    if (std::find(overlay_frames.begin(), overlay_frames.end(), frame) == overlay_frames.end())
+    RaiseTestInterrupt(++frames_done);
+    if (!fitted.read_error.empty() ||
+        std::find(overlay_frames.begin(), overlay_frames.end(), frame) == overlay_frames.end())
       return;
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06d.png", frame);
@@ -286,13 +294,19 @@ FitReport RunFit(const FitRequest& request) {
                                                             {"recovered", s.recovered}}
                                            : nlohmann::json(nullptr)},
          {"iterations", s.iterations},
-         {"termination", ToString(s.termination)}});
+         {"termination", ToString(s.termination)},
+         {"read_error",
+          frame.read_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.read_error)},
+         {"landmarks_error", frame.landmarks_error.empty()
+                                 ? nlohmann::json(nullptr)
+                                 : nlohmann::json(frame.landmarks_error)}});
   }
   nlohmann::json start_shape = nlohmann::json::object();
   for (int k = 0; k < model.num_shapes(); ++k)
     if (fit.start_shape[k] != 0) start_shape[model.blendshape_names[k]] = fit.start_shape[k];
-  const nlohmann::json result = {
+  nlohmann::json result = {
       {"format", "bodies-result/1"},
+      {"interrupted", fit.interrupted},
       {"model", spec},
       {"basis", model.basis_name},
       {"reg", request.reg},
@@ -306,6 +320,7 @@ FitReport RunFit(const FitRequest& request) {
       {"frames", frames},
       {"frames_used_for_shape", fit.frames_used},
       {"frames_top_cut", fit.frames_top_cut},
+      {"frames_unreadable", fit.frames_unreadable},
       {"warnings", fit.warnings},
       {"quality", QualityJson(quality)},
       {"passes", fit.passes},
@@ -328,7 +343,6 @@ FitReport RunFit(const FitRequest& request) {
         {"threads", request.threads},
         {"frames", count},
         {"settings", FitConfigJson(settings)}}}};
-  WriteFileAtomically((staging / "result.json").string(), result.dump(1) + "\n");
 
   // --- meshes, motion, tags, texture ---
   Skinner skinner(model);
@@ -347,20 +361,49 @@ FitReport RunFit(const FitRequest& request) {
   WriteTagCloudSvg((staging / "tags.svg").string(), tags);
   bool textured = false;
   Image<Rgb8> texture;
+  std::vector<std::string> warnings = fit.warnings;
   if (reader.info().has_rgb() && !model.corner_uvs.empty()) {
     TextureBaker baker(model, settings.texture);
     Image<Rgb8> rgb;
+    // An unreadable RGB frame gives the texture nothing (io/frame_loss.h), with a warning.
+    std::vector<std::string> rgb_errors;
+    int rgb_frames = 0;
     for (std::size_t f = 0; f < fit.frames.size();
          f += static_cast<std::size_t>(settings.fit.texture_stride)) {
-      reader.ReadRgb(fit.frames[f].index, rgb);
+      if (!fit.frames[f].read_error.empty()) continue;  // a lost frame's pose is only interpolated
+      ++rgb_frames;
+      try {
+        reader.ReadRgb(fit.frames[f].index, rgb);
+      } catch (const InputError& e) {
+        rgb_errors.emplace_back(e.what());
+        continue;
+      }
       skinner.SetPose(fit.frames[f].pose);
       baker.AddFrame(skinner, rgb, reader.info().camera);
+    }
+    // The texture samples every texture_stride-th frame: unreadable ones count against the
+    // sequence's frames, as the RGB files SequenceReader finds missing.
+    const int unreadable = static_cast<int>(rgb_errors.size());
+    const int sequence_frames = static_cast<int>(fit.frames.size());
+    if (unreadable > 0 && TooManyUnreadableFrames(unreadable, sequence_frames)) {
+      ThrowInputError(request.sequence, std::to_string(unreadable) + " RGB frames of the " +
+                                            std::to_string(sequence_frames) +
+                                            " are unreadable (more than " +
+                                            std::to_string(kMaxUnreadableFramePercent) +
+                                            " %): " + rgb_errors.front());
+    }
+    if (unreadable > 0) {
+      warnings.push_back(std::to_string(unreadable) + " of the " + std::to_string(rgb_frames) +
+                         " RGB frames of the texture could not be read and give it nothing: " +
+                         rgb_errors.front());
     }
     texture = baker.Finish();
     WriteTexturedObj((staging / "body_textured.obj").string(), model, skinner.rest_vertices(),
                      texture, "texture.png");
     textured = true;
   }
+  result["warnings"] = warnings;
+  WriteFileAtomically((staging / "result.json").string(), result.dump(1) + "\n");
 
   // body.glb carries the texture (gltf_export.h), so it waits for the bake; report.html reads
   // every file above and, when SEQ has gt/gt.json, compares with the truth (report_page.h).
@@ -372,19 +415,28 @@ FitReport RunFit(const FitRequest& request) {
   WriteReportPage(staging.string(), (staging / "report.html").string(), report_options);
 
   output.Publish();
-  for (const std::string& warning : fit.warnings)
+  if (fit.interrupted) {
+    std::fprintf(stderr,
+                 "bodies: %s: interrupted by %s after %zu of %d frames: %s holds the frames done "
+                 "(\"interrupted\": true)\n",
+                 request.sequence.c_str(), InterruptSignalName(), fit.frames.size(), count,
+                 request.out.c_str());
+  }
+  for (const std::string& warning : warnings)
     std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), warning.c_str());
   for (const std::string& reason : quality.reasons)
     std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), reason.c_str());
   FitReport report;
-  report.frames = count;
+  report.frames = static_cast<int>(fit.frames.size());
+  report.interrupted = fit.interrupted;
   report.frames_used = fit.frames_used;
   report.fps = fit.frames_processed / fit.seconds;
   report.tracking_ms = fit.track_ms;
   report.modeling_ms = fit.modeling_ms;
   std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s; quality %s\n",
-              request.out.c_str(), count, fit.frames_used, fit.frames_processed / fit.seconds,
-              textured ? ", textured" : "", quality.BriefReport().c_str());
+              request.out.c_str(), report.frames, fit.frames_used,
+              fit.frames_processed / fit.seconds, textured ? ", textured" : "",
+              quality.BriefReport().c_str());
   const auto cm = [&](const char* name, double value) {
     char text[32];
     if (fit.unavailable.count(name) != 0) return std::string("n/a");

@@ -3,6 +3,9 @@
 //                 [--no-rgb] [--no-landmarks] [--displacement N] [--subject-seed N]
 //                 [--wall-distance M] [--furniture N] [--second-person] [--remove-background]
 //                 [--framing full|upper] [--clothing none|loose]
+//
+// SIGINT or SIGTERM (core/interrupt.h) ends the sequence after the frame at hand: DIR is a valid
+// bodies-seq/1 of the frames written (gt/gt.json: "interrupted": true).
 
 #include <cstdio>
 #include <memory>
@@ -10,6 +13,7 @@
 #include "apps/bodies/commands.h"
 #include "apps/bodies/progress_bar.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "model/model_spec.h"
 #include "sim/simulator.h"
 
@@ -77,10 +81,23 @@ void AddSimulateCommand(CLI::App& app) {
     args->sim.landmarks = !args->no_landmarks;
     const BodyModel model = LoadModel(args->model.spec, args->model.basis);
     ProgressBar bar("simulate", args->sim.frames);
-    SimulateSequence(model, args->model.spec, args->sim, args->out,
-                     [&bar](int done, int) { bar.Update(done); });
+    int frames = 0;
+    SimulateSequence(
+        model, args->model.spec, args->sim, args->out,
+        [&](int done, int) {
+          bar.Update(done);
+          frames = done;
+          RaiseTestInterrupt(done);
+        },
+        [] { return InterruptRequested(); });
     bar.Finish();
-    std::printf("wrote %s (%d frames)\n", args->out.c_str(), args->sim.frames);
+    if (InterruptRequested()) {
+      std::fprintf(stderr,
+                   "bodies: %s: interrupted by %s after %d of %d frames: a sequence of the "
+                   "frames done (gt.json \"interrupted\": true)\n",
+                   args->out.c_str(), InterruptSignalName(), frames, args->sim.frames);
+    }
+    std::printf("wrote %s (%d frames)\n", args->out.c_str(), frames);
   });
 }
 

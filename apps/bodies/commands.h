@@ -47,7 +47,8 @@ struct FitRequest {
   bool progress = true;
 };
 struct FitReport {
-  int frames = 0;
+  int frames = 0;  // tracked (those done when interrupted)
+  bool interrupted = false;
   int frames_used = 0;
   double fps = 0;
   double tracking_ms = 0;  // per frame

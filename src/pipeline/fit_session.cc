@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "io/frame_loss.h"
 #include "measure/measurements.h"
 #include "model/skinning.h"
 #include "pipeline/modeler.h"
@@ -85,7 +86,12 @@ Image<float> SequenceBackground(SequenceReader& reader, int count) {
   background.Start(info.camera.width, info.camera.height, samples);
   Image<std::uint16_t> depth;
   for (int k = 0; k < samples; ++k) {
-    reader.ReadDepth(static_cast<int>((static_cast<long>(k) * count) / samples), depth);
+    // An unreadable frame is one sample fewer (the main loop reports it).
+    try {
+      reader.ReadDepth(static_cast<int>((static_cast<long>(k) * count) / samples), depth);
+    } catch (const InputError&) {
+      continue;
+    }
     background.Add(depth, info.depth_scale);
   }
   background.Finish();
@@ -103,6 +109,53 @@ std::vector<double> SkeletonLengthsOf(const BodyModel& model, const Eigen::Vecto
   for (const auto& [a, b] : SkeletonLengthPairs(model))
     lengths.push_back((positions.segment<3>(3 * a) - positions.segment<3>(3 * b)).norm());
   return lengths;
+}
+
+// The first readable depth frame of the first `count` into `depth`: its index, -1 when none.
+int ReadFirstReadableFrame(SequenceReader& reader, int count, Image<std::uint16_t>& depth) {
+  for (int f = 0; f < count; ++f) {
+    try {
+      reader.ReadDepth(f, depth);
+      return f;
+    } catch (const InputError&) {
+    }
+  }
+  return -1;
+}
+
+// The pose and joints of each unreadable frame (FitFrame::read_error): interpolated linearly
+// between the tracked frames around it, those of the nearest tracked frame at either end (a
+// frame of a turn is some 10 degrees at 30 fps: the angles interpolate like the motion).
+void FillLostFrames(std::span<FitFrame> frames) {
+  const auto tracked = [&](std::size_t f) { return frames[f].read_error.empty(); };
+  const std::size_t n = frames.size();
+  for (std::size_t f = 0; f < n; ++f) {
+    if (tracked(f)) continue;
+    std::size_t before = f, after = f;
+    while (before > 0 && !tracked(before)) --before;
+    while (after < n && !tracked(after)) ++after;
+    const bool has_before = tracked(before), has_after = after < n;
+    if (!has_before && !has_after) return;  // nothing tracked (FitSequence refuses this)
+    const FitFrame& a = has_before ? frames[before] : frames[after];
+    const FitFrame& b = has_after ? frames[after] : frames[before];
+    const double t = has_before && has_after
+                         ? static_cast<double>(f - before) / static_cast<double>(after - before)
+                         : 0.0;
+    frames[f].pose = (1 - t) * a.pose + t * b.pose;
+    frames[f].joints_camera.resize(a.joints_camera.size());
+    for (std::size_t j = 0; j < a.joints_camera.size(); ++j)
+      frames[f].joints_camera[j] = (1 - t) * a.joints_camera[j] + t * b.joints_camera[j];
+  }
+}
+
+// "N of M frames ..." warnings: the first few problems, joined (one line).
+constexpr std::size_t kProblemsListed = 3;
+std::string ListProblems(const std::vector<std::string>& problems) {
+  std::string text;
+  for (std::size_t k = 0; k < std::min(problems.size(), kProblemsListed); ++k)
+    text += (k > 0 ? "; " : "") + problems[k];
+  if (problems.size() > kProblemsListed) text += "; ...";
+  return text;
 }
 
 }  // namespace
@@ -246,11 +299,14 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     // the mean skeleton scaled to the top of their blob above the floor. Tracking a 2.1 m person
     // with the 1.7 m mean shape failed on every frame.
     Image<std::uint16_t> first;
-    reader.ReadDepth(0, first);
-    result.start_stature_m = tracker
-                                 .FindPerson(first, info.depth_scale, info.camera,
-                                             FramePath(reader.folder(), info.depth_pattern, 0))
-                                 .stature_m;
+    const int first_index = ReadFirstReadableFrame(reader, count, first);
+    if (first_index >= 0) {
+      result.start_stature_m =
+          tracker
+              .FindPerson(first, info.depth_scale, info.camera,
+                          FramePath(reader.folder(), info.depth_pattern, first_index))
+              .stature_m;
+    }
     if (result.start_stature_m > 0)
       result.start_shape = ShapeFromStature(model, result.start_stature_m);
   }
@@ -269,8 +325,17 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   // change with the shape).
   SiteVisibility sites(model, result.start_shape, MeasureBody(model, result.start_shape));
   std::vector<ContourCorrespondence> outline_matches;
+  // The landmarks entries ReadLandmarksFile skipped, by frame: those frames have no features.
+  std::map<int, std::string> landmarks_errors;
+  if (landmarks) {
+    for (const SkippedLandmarksFrame& skipped : reader.landmarks().skipped)
+      if (skipped.index >= 0) landmarks_errors.emplace(skipped.index, skipped.problem);
+  }
   const int passes = offline ? fit.offline_passes : 1;
   double modeling_ms = 0;
+  bool floor_taken = false;
+  FitResult completed;  // offline: the last complete pass, kept when a later one is interrupted
+  std::vector<std::string> read_errors, completed_read_errors;
   for (int pass = 0; pass < passes; ++pass) {
     tracker.StartSequence();
     tracker.SetShape(shape);
@@ -279,15 +344,42 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     RecentMedian used_discrepancies(settings.tracker.discrepancy_window);
     result.frames_used = 0;
     result.frames_top_cut = 0;
+    result.frames_unreadable = 0;
+    read_errors.clear();
     result.preprocess_ms = result.ik_ms = result.correspondences_ms = result.solve_ms =
         result.track_ms = 0;
-    for (int f = 0; f < count; ++f) {
-      reader.ReadDepth(f, depth);
+    int done = 0;  // frames of this pass done (all, unless interrupted)
+    for (int f = 0; f < count; ++f, done = f) {
+      if (options.stop_requested && options.stop_requested()) {
+        result.interrupted = true;
+        break;
+      }
+      FitFrame& frame = result.frames[static_cast<std::size_t>(f)];
+      frame.index = f;
+      try {
+        reader.ReadDepth(f, depth);
+      } catch (const InputError& e) {
+        // A lost frame (io/frame_loss.h).
+        frame.read_error = e.what();
+        read_errors.push_back(frame.read_error);
+        if (TooManyUnreadableFrames(++result.frames_unreadable, count)) {
+          ThrowInputError(reader.folder(),
+                          "more than " + std::to_string(kMaxUnreadableFramePercent) + " % of the " +
+                              std::to_string(count) + " frames are unreadable (" +
+                              std::to_string(result.frames_unreadable) +
+                              " so far): " + ListProblems(read_errors));
+        }
+        frame.summary.person_found = false;
+        frame.reason = "unreadable frame";  // its pose: FillLostFrames, after the pass
+        ++result.frames_processed;
+        if (options.on_frame) options.on_frame(pass, frame, tracker);
+        continue;
+      }
       const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
       FeatureObservations features;
       if (landmarks) features = FeaturesOfFrame(model, reader.landmarks(), f);
-      FitFrame& frame = result.frames[static_cast<std::size_t>(f)];
-      frame.index = f;
+      if (const auto it = landmarks_errors.find(f); it != landmarks_errors.end())
+        frame.landmarks_error = it->second;
       frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera,
                                      landmarks ? &features : nullptr, source);
       frame.summary = tracker.summary();
@@ -302,10 +394,14 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       frame.joints_camera.resize(model.landmarks.size());
       for (std::size_t j = 0; j < frame.joints_camera.size(); ++j)
         frame.joints_camera[j] = joints.segment<3>(3 * static_cast<int>(j));
-      if (f == 0 && pass == 0 && tracker.floor().found()) {
-        result.floor_found = true;
-        result.floor_normal_in_camera = tracker.floor().normal_in_camera.cast<double>();
-        result.floor_offset = tracker.floor().offset;
+      // The floor of the first frame read.
+      if (pass == 0 && !floor_taken) {
+        floor_taken = true;
+        if (tracker.floor().found()) {
+          result.floor_found = true;
+          result.floor_normal_in_camera = tracker.floor().normal_in_camera.cast<double>();
+          result.floor_offset = tracker.floor().offset;
+        }
       }
 
       // --- modelling (§2.7): the frame's constraints at the shape it was tracked with ---
@@ -347,8 +443,42 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       ++result.frames_processed;
       if (options.on_frame) options.on_frame(pass, frame, tracker);
     }
+    FillLostFrames(std::span<FitFrame>(result.frames.data(), static_cast<std::size_t>(done)));
+    if (result.interrupted) {
+      if (pass > 0) {
+        // The last complete pass (tracked with the shape before its solve, as a finished fit).
+        result.frames = std::move(completed.frames);
+        result.frames_used = completed.frames_used;
+        result.frames_top_cut = completed.frames_top_cut;
+        result.frames_unreadable = completed.frames_unreadable;
+        read_errors = completed_read_errors;
+        result.preprocess_ms = completed.preprocess_ms;
+        result.ik_ms = completed.ik_ms;
+        result.correspondences_ms = completed.correspondences_ms;
+        result.solve_ms = completed.solve_ms;
+        result.track_ms = completed.track_ms;
+      } else {
+        if (done == result.frames_unreadable)
+          ThrowInputError(reader.folder(),
+                          "interrupted before a frame was tracked: nothing written");
+        result.frames.resize(static_cast<std::size_t>(done));
+        result.passes = 1;
+        if (offline && modeler.num_frames() > 0) shape = modeler.Solve();
+      }
+      break;
+    }
     result.passes = pass + 1;
     if (!offline) break;
+    completed.frames = result.frames;
+    completed.frames_used = result.frames_used;
+    completed.frames_top_cut = result.frames_top_cut;
+    completed.frames_unreadable = result.frames_unreadable;
+    completed_read_errors = read_errors;
+    completed.preprocess_ms = result.preprocess_ms;
+    completed.ik_ms = result.ik_ms;
+    completed.correspondences_ms = result.correspondences_ms;
+    completed.solve_ms = result.solve_ms;
+    completed.track_ms = result.track_ms;
     const Clock::time_point modeling_start = Clock::now();
     const Eigen::VectorXd previous = shape;
     if (modeler.num_frames() > 0) shape = modeler.Solve();
@@ -368,18 +498,36 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     const std::string reason = sites.UnavailableReason(name);
     if (!reason.empty()) result.unavailable[name] = reason;
   }
-  if (result.frames_top_cut > kTopCutWarningFraction * count) {
+  const int frames = static_cast<int>(result.frames.size());  // count, or those done
+  if (result.frames_unreadable > 0) {
+    result.warnings.push_back(std::to_string(result.frames_unreadable) + " of " +
+                              std::to_string(frames) +
+                              " frames could not be read and are lost (their pose interpolated "
+                              "from the frames around them): " +
+                              ListProblems(read_errors));
+  }
+  if (landmarks && !reader.landmarks().skipped.empty()) {
+    std::vector<std::string> problems;
+    for (const SkippedLandmarksFrame& skipped : reader.landmarks().skipped)
+      problems.push_back(skipped.problem);
+    result.warnings.push_back(std::to_string(problems.size()) +
+                              " malformed frame entries in the landmarks file were skipped (those "
+                              "frames are tracked without landmarks): " +
+                              ListProblems(problems));
+  }
+  if (result.frames_top_cut > kTopCutWarningFraction * frames) {
     char text[256];
     std::snprintf(text, sizeof(text),
                   "the person reaches the top edge of the image in %d of %d frames: the top of "
                   "the head may be out of view and the stature too short (step back from the "
                   "camera)",
-                  result.frames_top_cut, count);
+                  result.frames_top_cut, frames);
     result.warnings.emplace_back(text);
   }
+  const int tracked = std::max(frames - result.frames_unreadable, 1);
   for (double* stage : {&result.preprocess_ms, &result.ik_ms, &result.correspondences_ms,
                         &result.solve_ms, &result.track_ms})
-    *stage /= count;
+    *stage /= tracked;
   result.modeling_ms = modeling_ms / result.frames_processed;
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;

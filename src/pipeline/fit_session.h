@@ -40,6 +40,14 @@ struct FitFrame {
   // The person mask reached the image's left, right or bottom edge (ReachesSideOrBottomEdge): a
   // part of the body (a hand, the feet) may have been out of view.
   bool border_cut = false;
+  // Why the depth frame could not be read (missing, truncated, corrupt, of the wrong size or
+  // type: the InputError message naming the file); "" when it was read. An unreadable frame is
+  // lost (io/frame_loss.h): not tracked (summary.person_found false), its pose and joints
+  // interpolated between the tracked frames around it (the nearest one's at either end).
+  std::string read_error;
+  // The problem of the frame's landmarks entry, which ReadLandmarksFile skipped: the frame was
+  // tracked without landmarks; "" otherwise.
+  std::string landmarks_error;
 };
 
 struct FitResult {
@@ -62,9 +70,14 @@ struct FitResult {
   bool floor_found = false;
   Eigen::Vector3d floor_normal_in_camera{0, -1, 0};
   double floor_offset = 0;
-  int frames_top_cut = 0;  // of the last pass (FitFrame::top_cut)
+  int frames_top_cut = 0;     // of the last pass (FitFrame::top_cut)
+  int frames_unreadable = 0;  // of the last pass (FitFrame::read_error)
+  // FitSessionOptions::stop_requested stopped the fit: `frames` holds the frames done (offline,
+  // after the first pass: the last complete pass), and the shape is fitted to them.
+  bool interrupted = false;
   // What the user should know about the result's reliability (one sentence each): the person
-  // cut by the image's top edge in more than kTopCutWarningFraction of the frames.
+  // cut by the image's top edge in more than kTopCutWarningFraction of the frames, unreadable
+  // frames, malformed landmarks entries.
   std::vector<std::string> warnings;
   // Measurements (MeasurementsToJson's names) whose site no frame showed, with the reason
   // (SiteVisibility): reported unavailable, not extrapolated.
@@ -90,11 +103,18 @@ struct FitSessionOptions {
   int max_frames = 0;  // first N frames only (0 = all)
   // Track only (no modelling, no skeleton scaling) with this shape when set (S weights).
   std::optional<Eigen::VectorXd> fixed_shape;
-  // Called after every tracked frame, with the tracker still holding that frame's data
-  // (non-const: Tracker::OutlineMatches re-extracts the silhouette).
+  // Called after every frame, with the tracker still holding that frame's data (non-const:
+  // Tracker::OutlineMatches re-extracts the silhouette); for an unreadable frame
+  // (FitFrame::read_error) the tracker still holds the frame before.
   std::function<void(int pass, const FitFrame& frame, Tracker& tracker)> on_frame;
+  // Polled before every frame: true stops the fit (FitResult::interrupted), e.g. on SIGINT or
+  // SIGTERM (core/interrupt.h).
+  std::function<bool()> stop_requested;
 };
 
+// Throws InputError naming the sequence when it has no frames, when more than
+// kMaxUnreadableFramePercent of its frames are unreadable (naming the first), when no frame
+// could be tracked well enough to fit the shape, and when stopped before the first frame.
 FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
                       const FitSessionOptions& options, const PosePrior* prior = nullptr);
 

@@ -218,7 +218,8 @@ Eigen::VectorXd PoseInCamera(const Eigen::VectorXd& pose_in_model,
 
 void SimulateSequence(const BodyModel& base_model, const std::string& model_spec,
                       const SimulatorOptions& options, const std::string& folder,
-                      const std::function<void(int, int)>& progress) {
+                      const std::function<void(int, int)>& progress,
+                      const std::function<bool()>& stop) {
   options.Check();
   // Replaces only a previous sequence (its sequence.json); a failure leaves nothing half written.
   StagedFolder output(folder, "sequence.json");
@@ -357,7 +358,14 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   Eigen::VectorXd joints;
   std::vector<Eigen::Vector3d> joints_in_camera(TrackerJointNames().size());
   const Eigen::Vector3d forward_in_model(0, 0, 1);
+  int frames_written = motion.num_frames();
   for (int f = 0; f < motion.num_frames(); ++f) {
+    if (stop && stop()) {
+      if (f == 0) ThrowInputError(folder, "interrupted before the first frame: nothing written");
+      frames_written = f;
+      writer.Truncate(f);
+      break;
+    }
     skinner.SetPose(motion.poses[f]);
     skinner.PoseVertices(posed);
     const Eigen::VectorXd* surface = &posed;
@@ -485,6 +493,10 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
         {"outlier_probability", tracker_options.outlier_probability},
         {"swap_start_probability", tracker_options.swap_start_probability}}},
       {"frames", gt_frames}};
+  if (frames_written < motion.num_frames()) {
+    gt["interrupted"] = true;
+    gt["frames_planned"] = motion.num_frames();
+  }
   if (loose) {
     BodyMeasurer outer_measurer(layer_model);
     gt["measurements_outer_cm"] = MeasurementsToJson(outer_measurer.Measure(subject.shape));

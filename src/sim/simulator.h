@@ -96,9 +96,13 @@ struct SimulatorOptions {
 // previous bodies-seq, otherwise InputError). Everything is written to a sibling temporary folder
 // first and renamed at the end, so a failure leaves no half-written sequence.
 // `model_spec` is recorded in gt.json. `progress(done, total)` is called after each frame.
+// `stop` is polled before each frame: true ends the sequence there, a valid bodies-seq/1 of the
+// frames written (sequence.json and gt.json say how many; gt.json has "interrupted": true), or
+// InputError before the first frame.
 void SimulateSequence(const BodyModel& model, const std::string& model_spec,
                       const SimulatorOptions& options, const std::string& folder,
-                      const std::function<void(int, int)>& progress = {});
+                      const std::function<void(int, int)>& progress = {},
+                      const std::function<bool()>& stop = {});
 
 // The camera-frame pose equivalent to a model-frame pose: posing with the result gives
 // camera_from_model applied to the vertices posed with `pose_in_model` (root rotation and
