@@ -62,11 +62,18 @@ struct Comparison {
   std::optional<double> joint_p95_cm;
 };
 
-void FromSequenceEvaluation(const SequenceEvaluation& s, Comparison& c) {
+// `gt`: the parsed gt.json, for the truth of the sites the fit never saw (the evaluation scores
+// only the others and leaves their truth unset).
+void FromSequenceEvaluation(const SequenceEvaluation& s, const json& gt, Comparison& c) {
+  const json truth = gt.is_object() ? gt.value("measurements_cm", json::object()) : json::object();
   for (const MeasurementError& m : s.measurements) {
     Comparison::Row row;
-    row.true_cm = m.true_cm;
-    if (m.available) row.error_cm = m.error_cm;
+    if (m.available) {
+      row.true_cm = m.true_cm;
+      row.error_cm = m.error_cm;
+    } else if (truth.contains(m.name) && truth[m.name].is_number()) {
+      row.true_cm = truth[m.name].get<double>();
+    }
     c.rows[m.name] = row;
   }
   if (s.frames > 0 && !s.joint_errors_cm.empty() &&
@@ -135,7 +142,9 @@ Comparison Compare(const fs::path& result_dir, const ReportOptions& options) {
   Comparison c;
   if (!options.sequence.empty() && fs::exists(fs::path(options.sequence) / "gt" / "gt.json")) {
     try {
-      FromSequenceEvaluation(EvaluateSequenceFolders(result_dir.string(), options.sequence), c);
+      const std::string gt_file = (fs::path(options.sequence) / "gt" / "gt.json").string();
+      FromSequenceEvaluation(EvaluateSequenceFolders(result_dir.string(), options.sequence),
+                             ReadJsonFile(gt_file, "ground truth file"), c);
       c.source = "the ground truth of " + options.sequence;
     } catch (const InputError& e) {
       // The truth of another cut of the sequence, or of another model: say so, show the fit.

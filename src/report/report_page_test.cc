@@ -140,6 +140,59 @@ TEST(ReportPage, TakesTruthErrorsAndVerdictsFromAnEvaluation) {
             std::string::npos);
 }
 
+TEST(ReportPage, ComparesWithTheSequencesGroundTruthFrameByFrame) {
+  TempFolder folder;
+  const fs::path dir = folder.path() / "result";
+  json result = SmallResult();
+  result["measurements_cm"]["thigh"] = 55.0;
+  result["measurements_cm"]["upper_arm"] = 30.0;
+  json gt_frames = json::array();
+  for (json& frame : result["frames"]) {
+    const double x = 0.01 * frame["index"].get<double>();
+    frame["joints_camera"] = {{"head", {x, 0.0, 2.0}}, {"neck", {x, 0.2, 2.0}}};
+    // 1 cm off on the head, 3 cm on the neck: a mean of 2 cm every frame.
+    gt_frames.push_back({{"index", frame["index"]},
+                         {"joints_camera", {{"head", {x, 0.01, 2.0}}, {"neck", {x, 0.23, 2.0}}}}});
+  }
+  WriteResultFolder(dir, result);
+  const json gt = {{"model", "default"},
+                   {"subject", {{"seed", 1}}},
+                   {"frames", gt_frames},
+                   {"measurements_cm",
+                    {{"height", 170.0},
+                     {"chest", 92.5},
+                     {"waist", 80.5},
+                     {"hips", 97.0},
+                     {"thigh", 54.0},
+                     {"upper_arm", 30.5}}}};
+  fs::create_directories(folder.path() / "sequence" / "gt");
+  WriteText(folder.path() / "sequence" / "gt" / "gt.json", gt.dump());
+  ReportOptions options;
+  options.sequence = (folder.path() / "sequence").string();
+  const std::string html = RenderReportPage(dir.string(), options);
+  EXPECT_NE(html.find("data-column=\"error\" data-key=\"thigh\" data-value=\"1.0\">+1.00</td>"),
+            std::string::npos);
+  // Chest was never seen: no error, but its truth is still shown.
+  EXPECT_NE(html.find("data-column=\"truth\" data-key=\"chest\" data-value=\"92.5\">92.5</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("data-column=\"error\" data-key=\"chest\" data-value=\"null\">n/a</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("data-series=\"plot-joint-error\""), std::string::npos);
+  EXPECT_NE(html.find("mean 2.00 cm"), std::string::npos);
+
+  // Ground truth of other frames: the page says so and shows the fit alone.
+  gt_frames[0]["index"] = 99;
+  WriteText(folder.path() / "sequence" / "gt" / "gt.json",
+            json({{"model", "default"},
+                  {"subject", nullptr},
+                  {"frames", gt_frames},
+                  {"measurements_cm", gt["measurements_cm"]}})
+                .dump());
+  const std::string unmatched = RenderReportPage(dir.string(), options);
+  EXPECT_NE(unmatched.find("no comparison with the ground truth"), std::string::npos);
+  EXPECT_EQ(unmatched.find("data-column=\"truth\""), std::string::npos);
+}
+
 TEST(ReportPage, BadInputThrowsInputErrorNamingTheFile) {
   TempFolder folder;
   EXPECT_THROW(RenderReportPage(folder.path().string()), InputError);
