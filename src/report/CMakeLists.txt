@@ -60,6 +60,11 @@ if(BODIES_ENABLE_TESTS)
                    "${fixture_dir}/screenshots")
   set_tests_properties(report_browser_test PROPERTIES FIXTURES_REQUIRED report_result
                                                       SKIP_RETURN_CODE 77 TIMEOUT 300)
+  add_test(NAME report_browser_test_na
+           COMMAND "${BODIES_NODE}" "${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.mjs"
+                   "${fixture_dir}/upper_result" "${fixture_dir}/upper_sequence" --expect-na)
+  set_tests_properties(report_browser_test_na PROPERTIES FIXTURES_REQUIRED report_result
+                                                         SKIP_RETURN_CODE 77 TIMEOUT 300)
   add_test(NAME gltf_validator_test
            COMMAND "${BODIES_NODE}" "${PROJECT_SOURCE_DIR}/src/model/gltf_validator_test.mjs"
                    "${fixture_dir}/result/body.glb" --textured "${fixture_dir}/default.glb"

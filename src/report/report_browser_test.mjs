@@ -2,7 +2,8 @@
 // loads from disk with no console error and no request off the machine, the 3D view draws the
 // textured, animated body (a share of non-background pixels in a screenshot of its canvas, at the
 // first and the last frame), and the page's numbers are result.json's (and gt.json's truth).
-//   node report_browser_test.mjs RESULT_DIR [SEQ_DIR] [--screenshots DIR]
+//   node report_browser_test.mjs RESULT_DIR [SEQ_DIR] [--screenshots DIR] [--expect-na]
+// --expect-na: the result must have a measurement that is n/a (null), shown with its reason.
 // Exit 0 when every check passes, 1 when one fails, 77 (CTest's skip) when chromium is missing.
 import {existsSync, mkdirSync, readFileSync, readdirSync, statSync, writeFileSync} from 'node:fs';
 import {join, resolve} from 'node:path';
@@ -31,6 +32,8 @@ const flag = (name) => {
   return value;
 };
 const screenshots = flag('--screenshots');
+const expectNa = args.includes('--expect-na');
+if (expectNa) args.splice(args.indexOf('--expect-na'), 1);
 const [resultDir, sequenceDir] = args;
 if (!resultDir) {
   console.error('usage: node report_browser_test.mjs RESULT_DIR [SEQ_DIR] [--screenshots DIR]');
@@ -197,6 +200,11 @@ try {
               key + ': error is fitted - truth');
       }
     }
+  }
+  if (expectNa) {
+    const na = Object.entries(result.measurements_cm).filter(([, v]) => v === null);
+    check(na.length > 0 && na.every(([key]) => unavailable[key]),
+          'some measurement is n/a, each with its reason (' + na.map(([k]) => k).join(', ') + ')');
   }
   const verdict = await page.textContent('#verdict');
   check(verdict === result.quality.verdict, 'the verdict is result.json\'s (' + verdict + ')');
