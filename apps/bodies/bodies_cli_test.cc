@@ -2,13 +2,20 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "apps/bodies/cli_test_support.h"
 #include "testing/run_program.h"
 #include "testing/shared_data.h"
 
@@ -20,11 +27,39 @@ CliRun RunBodies(const std::string& args) {
   return bodies::testing::RunProgram(std::string(BODIES_EXE) + " " + args);
 }
 
+// A folder for one test, under a root that mkdtemp made for this run (two runs on one machine
+// never share it), removed with the root when the test program ends.
 std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("bodies_cli_" + name);
+  static const bodies::testing::UniqueFolder root;
+  const auto dir = root.path() / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// The vertices of an OBJ file ("v x y z" lines), x y z after each other.
+std::vector<double> ObjVertices(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<double> xyz;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    std::istringstream fields(line.substr(2));
+    double x = 0, y = 0, z = 0;
+    fields >> x >> y >> z;
+    xyz.insert(xyz.end(), {x, y, z});
+  }
+  return xyz;
+}
+
+// The vertical extent (y, metres) of OBJ vertices.
+double HeightOf(const std::vector<double>& xyz) {
+  double low = 1e9, high = -1e9;
+  for (std::size_t i = 1; i < xyz.size(); i += 3) {
+    low = std::min(low, xyz[i]);
+    high = std::max(high, xyz[i]);
+  }
+  return high - low;
 }
 
 TEST(BodiesCli, ModelInfoOfDefaultPrintsSizesAndBlendshapes) {
@@ -51,15 +86,32 @@ TEST(BodiesCli, ModelInfoOfMakeHuman) {
   EXPECT_NEAR(j["height_cm"].get<double>(), 165.9, 0.2);
 }
 
-TEST(BodiesCli, ExportWritesEachFormat) {
+// Each format holds the model's vertices, and the shape weight is applied: the exported body is
+// as tall as `measure` says the shaped body is, and taller than the mean.
+TEST(BodiesCli, ExportWritesEachFormatWithTheShapeApplied) {
   const auto dir = TempDir("export");
+  const CliRun info = RunBodies("model info --model default");
+  ASSERT_EQ(info.status, 0) << info.err;
+  const int vertices = nlohmann::json::parse(info.out)["vertices"].get<int>();
   for (const std::string ext : {".obj", ".ply", ".glb"}) {
     const auto out = dir / ("body" + ext);
     const CliRun run =
         RunBodies("model export --model default --shape height-max=0.5 --out " + out.string());
     ASSERT_EQ(run.status, 0) << ext << ": " << run.err;
-    EXPECT_GT(std::filesystem::file_size(out), 10000u) << ext;
   }
+  const std::string ply = bodies::testing::ReadText(dir / "body.ply");
+  EXPECT_NE(ply.find("element vertex " + std::to_string(vertices) + "\n"), std::string::npos);
+  EXPECT_EQ(bodies::testing::ReadText(dir / "body.glb").substr(0, 4), "glTF");
+  const std::vector<double> shaped = ObjVertices(dir / "body.obj");
+  ASSERT_EQ(shaped.size(), 3u * static_cast<std::size_t>(vertices));
+  ASSERT_EQ(RunBodies("model export --model default --out " + (dir / "mean.obj").string()).status,
+            0);
+  const CliRun measured = RunBodies("measure --model default --shape height-max=0.5");
+  ASSERT_EQ(measured.status, 0) << measured.err;
+  const double height_cm =
+      nlohmann::json::parse(measured.out)["measurements_cm"]["height"].get<double>();
+  EXPECT_NEAR(100 * HeightOf(shaped), height_cm, 0.1);
+  EXPECT_GT(HeightOf(shaped), HeightOf(ObjVertices(dir / "mean.obj")) + 0.02);
 }
 
 TEST(BodiesCli, ExportWithPoseFile) {
@@ -72,8 +124,19 @@ TEST(BodiesCli, ExportWithPoseFile) {
   std::ofstream(dir / "pose.json") << nlohmann::json{{"pose", pose}}.dump();
   const CliRun run = RunBodies("model export --pose " + (dir / "pose.json").string() + " --out " +
                                (dir / "posed.obj").string());
-  EXPECT_EQ(run.status, 0) << run.err;
-  EXPECT_TRUE(std::filesystem::exists(dir / "posed.obj"));
+  ASSERT_EQ(run.status, 0) << run.err;
+  ASSERT_EQ(RunBodies("model export --out " + (dir / "rest.obj").string()).status, 0);
+  // The pose moves the mesh: every joint bent by 0.2 rad carries the hands and feet decimetres
+  // away, the same vertices in the same order.
+  const std::vector<double> posed = ObjVertices(dir / "posed.obj");
+  const std::vector<double> rest = ObjVertices(dir / "rest.obj");
+  ASSERT_EQ(posed.size(), rest.size());
+  ASSERT_FALSE(rest.empty());
+  double largest_m = 0;
+  for (std::size_t i = 0; i < rest.size(); i += 3)
+    largest_m = std::max(largest_m, std::hypot(posed[i] - rest[i], posed[i + 1] - rest[i + 1],
+                                               posed[i + 2] - rest[i + 2]));
+  EXPECT_GT(largest_m, 0.1);
   std::ofstream(dir / "short.json") << "[0, 1, 2]";
   const CliRun bad = RunBodies("model export --pose " + (dir / "short.json").string() + " --out " +
                                (dir / "bad.obj").string());
@@ -82,14 +145,24 @@ TEST(BodiesCli, ExportWithPoseFile) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.obj"));
 }
 
-TEST(BodiesCli, MeasurePrintsMeasurementsOfDefault) {
+// The embedded default's mean body, measured: the values the model generator and the
+// measurement definitions give today (default_model_test checks they are plausible for an
+// adult), to 0.05 cm; a change to either shows here. The height agrees with `model info`.
+TEST(BodiesCli, MeasurePrintsTheKnownMeasurementsOfTheDefault) {
   const CliRun run = RunBodies("measure --model default");
   ASSERT_EQ(run.status, 0) << run.err;
   const auto m = nlohmann::json::parse(run.out)["measurements_cm"];
-  for (const char* key : {"upper_arm", "thigh", "chest", "waist", "hips", "height"}) {
+  const std::pair<const char*, double> known[] = {{"chest", 92.99},     {"height", 169.99},
+                                                  {"hips", 96.07},      {"thigh", 53.63},
+                                                  {"upper_arm", 29.72}, {"waist", 80.50}};
+  for (const auto& [key, cm] : known) {
     ASSERT_TRUE(m.contains(key)) << key;
-    EXPECT_GT(m[key].get<double>(), 20.0) << key;
+    EXPECT_NEAR(m[key].get<double>(), cm, 0.05) << key;
   }
+  const CliRun info = RunBodies("model info --model default");
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_NEAR(nlohmann::json::parse(info.out)["height_cm"].get<double>(), m["height"].get<double>(),
+              0.05);
 }
 
 // Each --shape sets one weight; repeated, they all apply (a measured subject has many).
@@ -121,15 +194,13 @@ TEST(BodiesCli, BadInputExitsTwoWithOneLineNamingTheProblem) {
       {"model export --shape height-max=1.5 --out " + (dir / "a.obj").string(), "height-max"},
       {"model export --out /nonexistent/folder/a.obj", "/nonexistent/folder/a.obj"},
       {"model export --out " + (dir / "a.xyz").string(), "a.xyz"},
-      {"no-such-command", ""},
+      {"no-such-command", "no-such-command"},
   };
   for (const Case& c : cases) {
     const CliRun run = RunBodies(c.args);
     EXPECT_EQ(run.status, 2) << c.args << "\n" << run.err;
     EXPECT_NE(run.err.find(c.mentions), std::string::npos) << c.args << "\n" << run.err;
-    if (!c.mentions.empty()) {
-      EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << c.args << "\n" << run.err;
-    }
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << c.args << "\n" << run.err;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "a.obj"));
 }
@@ -139,9 +210,21 @@ TEST(BodiesCli, SimulateWritesASequenceAndRejectsBadOptions) {
   const CliRun run =
       RunBodies("simulate --out " + (dir / "seq").string() + " --frames 2 --no-rgb --seed 3");
   ASSERT_EQ(run.status, 0) << run.err;
-  EXPECT_TRUE(std::filesystem::exists(dir / "seq" / "depth" / "000001.png"));
+  // A 16-bit depth frame of sequence.json's size whose centre (the person, 2.3-2.7 m away in
+  // front of the wall) is in the sensor's range; gt.json has a frame for each.
+  const auto info = bodies::testing::ReadJson(dir / "seq" / "sequence.json");
+  EXPECT_EQ(info["frames"].get<int>(), 2);
+  const cv::Mat depth =
+      cv::imread((dir / "seq" / "depth" / "000001.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16UC1);
+  EXPECT_EQ(depth.cols, info["width"].get<int>());
+  EXPECT_EQ(depth.rows, info["height"].get<int>());
+  const double centre_m =
+      depth.at<std::uint16_t>(depth.rows / 2, depth.cols / 2) * info["depth_scale"].get<double>();
+  EXPECT_GT(centre_m, 1.5);
+  EXPECT_LT(centre_m, 3.5);
   EXPECT_FALSE(std::filesystem::exists(dir / "seq" / "rgb"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "seq" / "gt" / "gt.json"));
+  EXPECT_EQ(bodies::testing::ReadJson(dir / "seq" / "gt" / "gt.json")["frames"].size(), 2u);
   for (const std::string bad :
        {"--noise bogus", "--motion bvh:/nonexistent/clip.bvh", "--frames 0", "--subject nobody"}) {
     const CliRun b = RunBodies("simulate --out " + (dir / "bad").string() + " " + bad);
@@ -170,7 +253,10 @@ TEST(BodiesCli, DemoRunsWithNothingDownloaded) {
 TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
   const auto dir = TempDir("fit");
   const std::string seq = (dir / "seq").string();
-  ASSERT_EQ(RunBodies("simulate --out " + seq + " --frames 3 --no-rgb --seed 4").status, 0);
+  // A walk: the default turn, squeezed into 3 frames, turns 120 degrees a frame, and frame 1
+  // is then tracked 45 cm off (docs/2026-12-20-reliability.md).
+  ASSERT_EQ(
+      RunBodies("simulate --out " + seq + " --frames 3 --no-rgb --seed 4 --motion walk").status, 0);
   const CliRun run =
       RunBodies("fit " + seq + " --out " + (dir / "result").string() + " --track-only");
   ASSERT_EQ(run.status, 0) << run.err;
@@ -180,6 +266,18 @@ TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
   ASSERT_EQ(result["frames"].size(), 3u);
   EXPECT_EQ(result["frames"][0]["joints_camera"].size(), 15u);
   EXPECT_GT(result["frames"][0]["overlap"].get<double>(), 0.45);
+  // The joints are tracked: within 3 cm of the truth on average (measured 0.5-0.7 cm).
+  const auto gt = bodies::testing::ReadJson(dir / "seq" / "gt" / "gt.json");
+  for (std::size_t f = 0; f < 3; ++f) {
+    double sum_m = 0;
+    for (const auto& [name, p] : result["frames"][f]["joints_camera"].items()) {
+      const auto& t = gt["frames"][f]["joints_camera"][name];
+      sum_m += std::hypot(p[0].get<double>() - t[0].get<double>(),
+                          p[1].get<double>() - t[1].get<double>(),
+                          p[2].get<double>() - t[2].get<double>());
+    }
+    EXPECT_LT(sum_m / 15, 0.03) << "frame " << f;
+  }
   EXPECT_GT(result["fps"].get<double>(), 0.0);
   EXPECT_FALSE(result["frames"][0]["used_for_shape"].get<bool>());
   const CliRun missing =
@@ -314,8 +412,31 @@ TEST(BodiesCli, TrainPriorWritesAPriorFromAFewClips) {
   const auto prior = nlohmann::json::parse(in);
   EXPECT_EQ(prior["format"], "bodies-pose-prior/1");
   EXPECT_EQ(prior["training_poses"].get<int>(), 81);
-  EXPECT_GE(prior["explained_fraction"].get<double>(), 0.9);
-  EXPECT_GE(prior["modes"].size(), 2u);
+  // The file holds a PCA prior: orthonormal modes of the stated dimension, variances positive
+  // and decreasing (explained_fraction >= --variance holds by construction; a smaller
+  // --variance keeping fewer modes is what can fail).
+  const auto& modes = prior["modes"];
+  ASSERT_GE(modes.size(), 2u);
+  const std::size_t dimension = prior["dimension"].get<std::size_t>();
+  for (std::size_t a = 0; a < modes.size(); ++a) {
+    ASSERT_EQ(modes[a].size(), dimension);
+    for (std::size_t b = a; b < modes.size(); ++b) {
+      double dot = 0;
+      for (std::size_t k = 0; k < dimension; ++k)
+        dot += modes[a][k].get<double>() * modes[b][k].get<double>();
+      EXPECT_NEAR(dot, a == b ? 1.0 : 0.0, 1e-9) << a << " " << b;
+    }
+    EXPECT_GT(prior["variances"][a].get<double>(), 0.0);
+  }
+  for (std::size_t a = 1; a < modes.size(); ++a)
+    EXPECT_LE(prior["variances"][a].get<double>(), prior["variances"][a - 1].get<double>());
+  const std::string coarse = (dir / "coarse.json").string();
+  ASSERT_EQ(
+      RunBodies("train-prior --bvh " + (dir / "clips").string() + " --variance 0.5 --out " + coarse)
+          .status,
+      0);
+  std::ifstream coarse_in(coarse);
+  EXPECT_LT(nlohmann::json::parse(coarse_in)["modes"].size(), modes.size());
   EXPECT_FALSE(prior["bone_names"].empty());
 
   // The fit uses it (recorded in result.json); a missing prior file is bad input.
@@ -369,11 +490,11 @@ TEST(BodiesCli, EvalReportsJointsOfATrackOnlyFitAndMeasurementsWhenPresent) {
   EXPECT_EQ(report["sequences"][0]["joints_cm"]["per_joint_mean"].size(), 15u);
   EXPECT_GT(report["joints_cm"]["mean"].get<double>(), 0.0);
   EXPECT_LT(report["joints_cm"]["mean"].get<double>(), 20.0);
-  if (!result.contains("measurements_cm")) {  // today's --track-only results
-    EXPECT_TRUE(report["sequences"][0]["measurements_cm"].is_null());
-    EXPECT_TRUE(report["accuracy_cm"].empty());
-    EXPECT_NE(run.err.find("joint errors only"), std::string::npos) << run.err;  // the table
-  }
+  // A --track-only result measures the fixed shape, here gt's: every measurement exact.
+  ASSERT_TRUE(result["measurements_cm"].is_object());
+  ASSERT_EQ(report["sequences"][0]["measurements_cm"].size(), 6u);
+  for (const auto& [name, m] : report["sequences"][0]["measurements_cm"].items())
+    EXPECT_NEAR(m["error"].get<double>(), 0.0, 1e-9) << name;
 
   // The same result with measurements 0.5 cm above the truth, evaluated twice: two sequences of
   // one subject, an interval of zero width, and no spread.

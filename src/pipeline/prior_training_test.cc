@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -41,12 +44,43 @@ void LinkClips(const std::string& cmu, const fs::path& folder) {
   }
 }
 
+// The held-out clip's poses, at the training stride.
+std::vector<Eigen::VectorXd> HeldOutPoses(const BodyModel& model, const std::string& cmu) {
+  PriorTrainingOptions options;
+  const BvhClip held_out = ReadBvh((fs::path(cmu) / kHeldOutClip).string());
+  const int frames = (held_out.num_frames() - 2) / options.frame_stride + 1;
+  return RetargetBvh(held_out, model, frames, held_out.fps() / options.frame_stride).poses;
+}
+
+// The share of the spread of `poses` about the prior's mean that the orthonormal columns of
+// `modes` span: 1 - sum |d - M M^T d|^2 / sum |d|^2 with d = angles - mean.
+double SpannedFraction(const PosePrior& prior, const Eigen::MatrixXd& modes,
+                       const std::vector<Eigen::VectorXd>& poses) {
+  double total = 0, residual = 0;
+  for (const Eigen::VectorXd& pose : poses) {
+    const Eigen::VectorXd d = pose.tail(prior.dimension()) - prior.mean();
+    total += d.squaredNorm();
+    residual += (d - modes * (modes.transpose() * d)).squaredNorm();
+  }
+  return total > 0 ? 1 - residual / total : 0;
+}
+
+// As many orthonormal directions as the prior has modes, drawn at random (seeded).
+Eigen::MatrixXd RandomModes(const PosePrior& prior, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd gaussian(prior.dimension(), prior.num_modes());
+  for (Eigen::Index i = 0; i < gaussian.size(); ++i) gaussian.data()[i] = normal(rng);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(gaussian);
+  return qr.householderQ() * Eigen::MatrixXd::Identity(prior.dimension(), prior.num_modes());
+}
+
 double PriorEnergy(const PosePrior& prior, const Eigen::VectorXd& pose) {
   const Eigen::VectorXd angles = pose.tail(prior.dimension());
   return prior.ProjectionEnergy(angles) + prior.DeviationEnergy(angles);
 }
 
-TEST(PriorTraining, CmuClipsGiveAFewModesThatExplainNinetyPercent) {
+TEST(PriorTraining, CmuClipsGiveAFewModesThatSpanAHeldOutClip) {
   BODIES_REQUIRE_SHARED(cmu, "mocap/cmu");
   testing::TempFolder temp;
   LinkClips(cmu, temp.path());
@@ -62,8 +96,24 @@ TEST(PriorTraining, CmuClipsGiveAFewModesThatExplainNinetyPercent) {
   EXPECT_EQ(prior.dimension(), DefaultModel().pose_size() - 6);
   EXPECT_GE(prior.num_modes(), 3);
   EXPECT_LE(prior.num_modes(), 30);
-  EXPECT_GE(prior.explained_fraction(), 0.9);
   EXPECT_EQ(prior.bone_names, TrackedBoneNames(DefaultModel()));
+  // On the training poses the modes span explained_fraction() >= variance_fraction (0.9) by
+  // construction of PosePrior::Train. What can fail: how much of another subject's walk, never
+  // seen in training, they span, against as many random directions. Modes fitted to their own
+  // clips' noise would do no better than random ones. Measured: 0.538 held out against 0.119
+  // for random directions (seeds 1-7: 0.07-0.18); the training poses 0.914.
+  const std::vector<Eigen::VectorXd> walk = HeldOutPoses(DefaultModel(), cmu);
+  EXPECT_NEAR(SpannedFraction(prior, prior.modes(),
+                              PosesFromBvhFolder(DefaultModel(), temp.path().string())),
+              prior.explained_fraction(), 1e-9);
+  const double held_out = SpannedFraction(prior, prior.modes(), walk);
+  const double random = SpannedFraction(prior, RandomModes(prior, 5), walk);
+  std::printf(
+      "[ numbers  ] held-out walk: %.3f of its spread spanned (random modes %.3f, "
+      "training %.3f)\n",
+      held_out, random, prior.explained_fraction());
+  EXPECT_GE(held_out, 0.45);
+  EXPECT_GT(held_out, 3 * random);
 }
 
 TEST(PriorTraining, HeldOutClipIsMoreLikelyThanRandomPosesInTheTrainingRange) {
@@ -74,13 +124,10 @@ TEST(PriorTraining, HeldOutClipIsMoreLikelyThanRandomPosesInTheTrainingRange) {
   const std::vector<Eigen::VectorXd> poses = PosesFromBvhFolder(model, temp.path().string());
   const PosePrior prior = PosePrior::Train(poses);
 
-  PriorTrainingOptions options;
-  const BvhClip held_out = ReadBvh((fs::path(cmu) / kHeldOutClip).string());
-  const int frames = (held_out.num_frames() - 2) / options.frame_stride + 1;
-  const Motion walk = RetargetBvh(held_out, model, frames, held_out.fps() / options.frame_stride);
+  const std::vector<Eigen::VectorXd> walk = HeldOutPoses(model, cmu);
   double held_out_energy = 0;
-  for (const Eigen::VectorXd& pose : walk.poses) held_out_energy += PriorEnergy(prior, pose);
-  held_out_energy /= walk.num_frames();
+  for (const Eigen::VectorXd& pose : walk) held_out_energy += PriorEnergy(prior, pose);
+  held_out_energy /= static_cast<double>(walk.size());
 
   // Random poses uniform in the per-angle range seen in training (the joint limits the data
   // shows): every angle is plausible on its own, their combination is not.

@@ -21,4 +21,9 @@ std::string SharedPath(const std::string& relative) {
   return std::filesystem::exists(p, ec) ? p.string() : std::string();
 }
 
+bool SharedDataRequired() {
+  const char* env = std::getenv("BODIES_REQUIRE_SHARED_DATA");
+  return env != nullptr && std::string(env) == "1";
+}
+
 }  // namespace bodies::testing
