@@ -37,6 +37,11 @@ bodies_library(report
     "${viewer_cc}"
   DEPS bodies::pipeline
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # clang (the sanitizer build) evaluates the constexpr chunk table within 2^20 steps by default;
+  # measuring the 660 KB bundle's string literals takes a few million.
+  set_source_files_properties("${viewer_cc}" PROPERTIES COMPILE_OPTIONS -fconstexpr-steps=16777216)
+endif()
 
 bodies_test(report_test
   SOURCES
