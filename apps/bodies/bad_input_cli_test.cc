@@ -12,6 +12,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,9 @@ struct BadInputCase {
   // Text the stderr line must hold, "{dir}" standing for the case's folder: the file named.
   std::string names;
 };
+
+// The case's name in test listings (CTest's names, --gtest_list_tests), not its bytes.
+void PrintTo(const BadInputCase& c, std::ostream* out) { *out << c.name; }
 
 std::string Expand(std::string text, const fs::path& dir) {
   const std::string key = "{dir}";
