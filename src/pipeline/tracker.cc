@@ -244,9 +244,10 @@ void Tracker::GateFeatures(const FeatureObservations* features, bool gate) {
     double mirrored = 0;
     for (std::size_t j = 0; j < count; ++j) {
       const int partner = mirror_[j];
+      if (partner < 0) continue;  // before indexing: [-1] is UB even unread (UBSan)
       const auto& own = features->positions_in_camera[j];
       const auto& other = features->positions_in_camera[static_cast<std::size_t>(partner)];
-      if (partner < 0 || !own || !other) continue;
+      if (!own || !other) continue;
       direct += (*own - predicted(j)).norm();
       mirrored += (*other - predicted(j)).norm();
     }
