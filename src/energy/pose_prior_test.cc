@@ -143,6 +143,21 @@ TEST(PosePrior, LoadRejectsBadFilesNamingThem) {
   EXPECT_THROW(PosePrior::Load(TempPath("missing.json")), InputError);
 }
 
+// Found by fuzz/fuzz_pose_prior.cc: a number beyond the double range made nlohmann throw
+// out_of_range, not parse_error, and the exception escaped ReadJsonFile (core/json_file.h).
+TEST(PosePrior, LoadReportsANumberBeyondTheDoubleRangeAsBadJson) {
+  const std::string path = TempPath("overflow.json");
+  WriteText(path,
+            R"({"format": "bodies-pose-prior/1", "dimension": 2, "mean": [1E1931001319, 0]})");
+  try {
+    PosePrior::Load(path);
+    ADD_FAILURE() << "accepted 1E1931001319";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": bad JSON"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(PosePrior, TrainingRejectsUnusableData) {
   std::vector<Eigen::VectorXd> poses(1, Eigen::VectorXd::Zero(15));
   EXPECT_THROW(PosePrior::Train(poses), InputError);

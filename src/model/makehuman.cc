@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/json_file.h"
 #include "core/parallel.h"
 
 namespace bodies {
@@ -228,7 +229,7 @@ Json ReadJson(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError(path, "cannot open file");
   try {
-    return Json::parse(in);
+    return Json::parse(in, JsonDepthLimit<Json>(path));
   } catch (const Json::exception& e) {
     ThrowInputError(path, std::string("invalid JSON: ") + e.what());
   }

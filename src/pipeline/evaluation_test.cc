@@ -383,5 +383,28 @@ TEST(Evaluation, FoldersReadResultAndGroundTruthFiles) {
   EXPECT_NEAR(s.joints.max_cm, 12.0, 1e-9);
 }
 
+// A gt.json whose "subject" nests 100,000 levels (200 KB) overflowed the stack where the subject
+// is dumped into the repeatability key; nesting is now limited on read (core/json_file.h).
+TEST(Evaluation, DeeplyNestedJsonIsAnInputErrorNotAStackOverflow) {
+  const testing::TempFolder folder;
+  const auto seq = folder.path() / "seq";
+  std::filesystem::create_directories(seq / "gt");
+  const nlohmann::json gt = MakeGt(1);
+  std::ofstream(folder.path() / "result.json") << MakeResult(gt, {}).dump();
+  nlohmann::json shallow = gt;
+  shallow.erase("subject");
+  std::string text = shallow.dump();
+  text.insert(1, "\"subject\": " + std::string(100000, '[') + std::string(100000, ']') + ", ");
+  std::ofstream(seq / "gt" / "gt.json") << text;
+  try {
+    EvaluateSequenceFolders((folder.path() / "result.json").string(), seq.string());
+    ADD_FAILURE() << "no error for a gt.json nested 100,000 deep";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gt.json: JSON nested deeper than 64 levels"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace bodies

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json_file.h"
 
 namespace bodies {
 namespace {
@@ -144,7 +145,11 @@ void ApplyFitConfig(const nlohmann::json& config, const std::string& source,
   for (const auto& [section, values] : config.items()) {
     if (!values.is_object())
       ThrowInputError(source, "section \"" + section + "\" must be an object");
-    for (const auto& [key, value] : values.items()) {
+    for (const auto& item : values.items()) {
+      // Named references, not a structured binding: clang 14 (the sanitizer build) cannot
+      // capture bindings in the lambda below.
+      const std::string& key = item.key();
+      const nlohmann::json& value = item.value();
       const std::string where = "\"" + section + "." + key + "\"";
       const Binding* found = nullptr;
       for (const Binding& b : bindings)
@@ -181,7 +186,7 @@ void LoadFitConfig(const std::string& path, FitSettings* settings) {
   if (!in) ThrowInputError(path, "cannot open config file");
   nlohmann::json config;
   try {
-    config = nlohmann::json::parse(in);
+    config = nlohmann::json::parse(in, JsonDepthLimit(path));
   } catch (const nlohmann::json::exception& e) {
     ThrowInputError(path, std::string("bad JSON: ") + e.what());
   }

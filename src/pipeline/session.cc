@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json_file.h"
 #include "pipeline/fit_session.h"
 
 namespace bodies {
@@ -15,7 +16,7 @@ nlohmann::json ReadGroundTruth(const std::string& path) {
   std::ifstream in(path);
   if (!in) ThrowInputError(path, "cannot open");
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(in, JsonDepthLimit(path));
   } catch (const nlohmann::json::exception& e) {
     ThrowInputError(path, std::string("bad JSON: ") + e.what());
   }
