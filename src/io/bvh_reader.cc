@@ -111,9 +111,17 @@ int AxisOf(BvhChannel c) {
   return 0;
 }
 
+// Deepest joint nesting accepted. Skeletons nest a few tens of levels (CMU: 10, with fingers
+// about 20); ParseJoint recurses once per level, so a file nesting 100,000 joints (3.5 MB) would
+// overflow the stack instead of being reported.
+constexpr int kMaxJointDepth = 1000;
+
 // Parses "NAME { OFFSET x y z CHANNELS n ... children }" after ROOT / JOINT, or the body of an
-// End Site; appends to clip.joints in parent-first order.
-void ParseJoint(Tokenizer& tokens, BvhClip& clip, int parent, std::string name, bool end_site) {
+// End Site, `depth` levels below the root; appends to clip.joints in parent-first order.
+void ParseJoint(Tokenizer& tokens, BvhClip& clip, int parent, std::string name, bool end_site,
+                int depth) {
+  if (depth > kMaxJointDepth)
+    tokens.Fail("joints nested deeper than " + std::to_string(kMaxJointDepth) + " levels");
   const int index = static_cast<int>(clip.joints.size());
   clip.joints.emplace_back();
   clip.joints[index].name = std::move(name);
@@ -143,10 +151,10 @@ void ParseJoint(Tokenizer& tokens, BvhClip& clip, int parent, std::string name, 
     const std::string_view keyword = tokens.Next("JOINT, End or '}'");
     if (keyword == "}") return;
     if (keyword == "JOINT") {
-      ParseJoint(tokens, clip, index, std::string(tokens.Next("a joint name")), false);
+      ParseJoint(tokens, clip, index, std::string(tokens.Next("a joint name")), false, depth + 1);
     } else if (keyword == "End") {
       tokens.Expect("Site");
-      ParseJoint(tokens, clip, index, clip.joints[index].name + "_end", true);
+      ParseJoint(tokens, clip, index, clip.joints[index].name + "_end", true, depth + 1);
     } else {
       tokens.Fail("expected JOINT, End or '}', got '" + std::string(keyword) + "'");
     }
@@ -213,7 +221,7 @@ BvhClip ReadBvh(const std::string& path) {
   clip.source = path;
   tokens.Expect("HIERARCHY");
   tokens.Expect("ROOT");
-  ParseJoint(tokens, clip, -1, std::string(tokens.Next("a root name")), false);
+  ParseJoint(tokens, clip, -1, std::string(tokens.Next("a root name")), false, 0);
   tokens.Expect("MOTION");
   tokens.Expect("Frames:");
   const int frames = tokens.Integer("a frame count");

@@ -117,6 +117,17 @@ TEST_F(BvhReaderTest, RejectsShortFramesAndFrameCountMismatch) {
             std::string::npos);
 }
 
+// 100,000 nested joints (3.5 MB) overflowed the stack of the recursive hierarchy parser (ASan
+// stack-overflow in fuzz/fuzz_bvh.cc on that file; too large for libFuzzer's default inputs).
+TEST_F(BvhReaderTest, DeeplyNestedJointsAreAnInputErrorNotAStackOverflow) {
+  constexpr int kLevels = 100000;
+  std::string text = "HIERARCHY\nROOT r\n{ OFFSET 0 0 0 CHANNELS 0\n";
+  for (int k = 0; k < kLevels; ++k) text += "JOINT j { OFFSET 0 0 0 CHANNELS 0\n";
+  text += std::string(kLevels + 1, '}') + "\nMOTION\nFrames: 1\nFrame Time: 0.1\n\n";
+  EXPECT_NE(Error(text).find(".bvh:1004: joints nested deeper than 1000 levels"), std::string::npos)
+      << Error(text);
+}
+
 // Every staged clip parses; frame 0 of the CMU clips is the converter's T-pose, centimetres, Y up.
 TEST(BvhReader, ParsesAllSharedClips) {
   BODIES_REQUIRE_SHARED(mocap, "mocap");

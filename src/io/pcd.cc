@@ -23,7 +23,9 @@ struct PcdField {
   int size = 4;
   char type = 'F';  // F float, U unsigned, I signed
   int count = 1;
-  int bytes() const { return size * count; }
+  std::size_t bytes() const {
+    return static_cast<std::size_t>(size) * static_cast<std::size_t>(count);
+  }
 };
 
 struct PcdHeader {
@@ -42,6 +44,11 @@ constexpr int kLzfMaxLiteral = 32;
 constexpr std::size_t kLzfMaxOffset = 8192;
 constexpr std::size_t kLzfMaxMatch = 7 + 255 + 2;
 constexpr int kLzfHashBits = 14;
+// The most raw bytes one compressed byte can stand for: a 3-byte match copies kLzfMaxMatch bytes.
+constexpr std::size_t kLzfMaxExpansion = kLzfMaxMatch / 3 + 1;
+// Bytes an ascii point takes at least: a line of one character and its newline. A point really
+// needs more ("0 0 0\n"), but a looser bound leaves a short file to the per-line errors.
+constexpr std::size_t kMinAsciiPointBytes = 2;
 
 std::uint32_t LoadLe32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
@@ -203,16 +210,20 @@ std::uint32_t ParseAsciiColour(const std::string& path, long line, std::string_v
 void ReadAscii(const std::string& path, const std::string& text, const PcdHeader& header,
                int colour_field, PointCloud& cloud) {
   // Token index of each field's first element on a point's line.
-  std::vector<int> first_token;
-  int tokens_per_point = 0;
+  std::vector<std::size_t> first_token;
+  std::size_t tokens_per_point = 0;
   for (const PcdField& field : header.fields) {
     first_token.push_back(tokens_per_point);
-    tokens_per_point += field.count;
+    tokens_per_point += static_cast<std::size_t>(field.count);
   }
-  const int fx = first_token[static_cast<std::size_t>(FindField(header, "x"))];
-  const int fy = first_token[static_cast<std::size_t>(FindField(header, "y"))];
-  const int fz = first_token[static_cast<std::size_t>(FindField(header, "z"))];
-  std::vector<std::string_view> tokens(static_cast<std::size_t>(tokens_per_point));
+  const std::size_t fx = first_token[static_cast<std::size_t>(FindField(header, "x"))];
+  const std::size_t fy = first_token[static_cast<std::size_t>(FindField(header, "y"))];
+  const std::size_t fz = first_token[static_cast<std::size_t>(FindField(header, "z"))];
+  // Each value takes at least two bytes ("0 "): a point of more values cannot be there.
+  if (tokens_per_point > (text.size() - header.data_offset + 1) / 2)
+    ThrowInputError(path, "DATA ascii is too short for one point of " +
+                              std::to_string(tokens_per_point) + " values");
+  std::vector<std::string_view> tokens(tokens_per_point);
   std::size_t at = header.data_offset;
   // Header lines come first: count them so that errors name the file's own line numbers.
   long line_number = 1;
@@ -222,11 +233,11 @@ void ReadAscii(const std::string& path, const std::string& text, const PcdHeader
     const std::size_t end = std::min(text.find('\n', at), text.size());
     std::string_view rest(text.data() + at, end - at);
     at = end + 1;
-    int n = 0;
+    std::size_t n = 0;
     for (std::string_view t = NextToken(rest); !t.empty(); t = NextToken(rest)) {
       if (n >= tokens_per_point)
         ThrowInputError(path, "more values than the fields need", line_number);
-      tokens[static_cast<std::size_t>(n++)] = t;
+      tokens[n++] = t;
     }
     if (n == 0) continue;
     if (n < tokens_per_point) {
@@ -234,15 +245,13 @@ void ReadAscii(const std::string& path, const std::string& text, const PcdHeader
           path, std::to_string(n) + " values, the fields need " + std::to_string(tokens_per_point),
           line_number);
     }
-    cloud.points[point] = {
-        ParseAsciiFloat(path, line_number, tokens[static_cast<std::size_t>(fx)]),
-        ParseAsciiFloat(path, line_number, tokens[static_cast<std::size_t>(fy)]),
-        ParseAsciiFloat(path, line_number, tokens[static_cast<std::size_t>(fz)])};
+    cloud.points[point] = {ParseAsciiFloat(path, line_number, tokens[fx]),
+                           ParseAsciiFloat(path, line_number, tokens[fy]),
+                           ParseAsciiFloat(path, line_number, tokens[fz])};
     if (colour_field >= 0) {
       const PcdField& field = header.fields[static_cast<std::size_t>(colour_field)];
       cloud.colours[point] = ColourFromPacked(ParseAsciiColour(
-          path, line_number,
-          tokens[static_cast<std::size_t>(first_token[static_cast<std::size_t>(colour_field)])],
+          path, line_number, tokens[first_token[static_cast<std::size_t>(colour_field)]],
           field.type));
     }
     ++point;
@@ -384,39 +393,51 @@ PointCloud ReadPcd(const std::string& path) {
     if (field.size != 4 || field.count != 1)
       ThrowInputError(path, "field '" + field.name + "' must be one 4-byte value");
   }
-  PointCloud cloud;
-  cloud.width = header.width;
-  cloud.height = header.height;
   const auto n = static_cast<std::size_t>(header.points);
-  cloud.points.resize(n);
-  if (colour_field >= 0) cloud.colours.resize(n);
   std::size_t record = 0;
-  for (const PcdField& field : header.fields) record += static_cast<std::size_t>(field.bytes());
+  for (const PcdField& field : header.fields) record += field.bytes();
   const auto* data = reinterpret_cast<const std::uint8_t*>(text.data()) + header.data_offset;
   const std::size_t available = text.size() - header.data_offset;
+  // The data's size is checked before the points are allocated (a 60-byte header may claim 10^10
+  // of them), by division: n * record may overflow.
+  const std::string points = std::to_string(n) + " points of " + std::to_string(record) + " bytes";
+  std::vector<std::uint8_t> raw;  // binary_compressed, decompressed
   if (header.data == "ascii") {
-    ReadAscii(path, text, header, colour_field, cloud);
-  } else if (header.data == "binary") {
-    if (available < n * record) {
-      ThrowInputError(path, "DATA binary has " + std::to_string(available) + " bytes, " +
-                                std::to_string(n) + " points need " + std::to_string(n * record));
+    if (n > (available + 1) / kMinAsciiPointBytes) {
+      ThrowInputError(path, "DATA ascii has " + std::to_string(available) + " bytes, too few for " +
+                                std::to_string(n) + " points");
     }
-    ReadBinary(data, header, /*field_major=*/false, colour_field, cloud);
+  } else if (header.data == "binary") {
+    if (n > available / record) {
+      ThrowInputError(
+          path, "DATA binary has " + std::to_string(available) + " bytes, too few for " + points);
+    }
   } else if (header.data == "binary_compressed") {
     if (available < 8) ThrowInputError(path, "DATA binary_compressed without its sizes");
     const std::size_t compressed = LoadLe32(data);
     const std::size_t raw_size = LoadLe32(data + 4);
-    if (raw_size != n * record) {
-      ThrowInputError(path, "binary_compressed raw size " + std::to_string(raw_size) + ", " +
-                                std::to_string(n) + " points need " + std::to_string(n * record));
+    if (raw_size % record != 0 || raw_size / record != n) {
+      ThrowInputError(
+          path, "binary_compressed raw size " + std::to_string(raw_size) + " is not " + points);
     }
     if (compressed > available - 8) ThrowInputError(path, "binary_compressed data is truncated");
-    std::vector<std::uint8_t> raw;
-    if (!LzfDecompress(data + 8, compressed, raw_size, raw))
+    if (raw_size / kLzfMaxExpansion > compressed ||
+        !LzfDecompress(data + 8, compressed, raw_size, raw))
       ThrowInputError(path, "binary_compressed data is corrupt (LZF)");
-    ReadBinary(raw.data(), header, /*field_major=*/true, colour_field, cloud);
   } else {
     ThrowInputError(path, "unknown DATA '" + header.data + "'");
+  }
+  PointCloud cloud;
+  cloud.width = header.width;
+  cloud.height = header.height;
+  cloud.points.resize(n);
+  if (colour_field >= 0) cloud.colours.resize(n);
+  if (header.data == "ascii") {
+    ReadAscii(path, text, header, colour_field, cloud);
+  } else if (header.data == "binary") {
+    ReadBinary(data, header, /*field_major=*/false, colour_field, cloud);
+  } else {
+    ReadBinary(raw.data(), header, /*field_major=*/true, colour_field, cloud);
   }
   return cloud;
 }

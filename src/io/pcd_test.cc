@@ -133,6 +133,35 @@ TEST(Pcd, BadFilesNameTheFileAndTheProblem) {
   EXPECT_NE(error_of(corrupt).find("corrupt"), std::string::npos);
 }
 
+// A header claiming 10^10 points allocated them before the data was checked (out of memory), and
+// COUNT 2000000000 overflowed int (UBSan); both were found by running fuzz/fuzz_pcd.cc on them.
+TEST(Pcd, HeaderSizesBeyondTheDataAreInputErrors) {
+  TempFolder folder;
+  const auto error_of = [&](const std::string& text) {
+    const std::string path = folder.File("huge.pcd");
+    std::ofstream(path, std::ios::binary) << text;
+    return ErrorOf([&] { ReadPcd(path); });
+  };
+  const std::string xyz = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  const std::string huge = xyz + "WIDTH 100000\nHEIGHT 100000\n";
+  EXPECT_NE(error_of(huge + "DATA ascii\n1 2 3\n").find("too few for 10000000000 points"),
+            std::string::npos);
+  EXPECT_NE(error_of(huge + "DATA binary\n" + std::string(12, '\0')).find("too few for"),
+            std::string::npos);
+  const std::string wide =
+      "FIELDS x y z w\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 2000000000\n"
+      "WIDTH 2\nHEIGHT 2\n";
+  EXPECT_NE(
+      error_of(wide + "DATA ascii\n1 2 3\n1 2 3\n1 2 3\n1 2 3\n").find("too short for one point"),
+      std::string::npos);
+  EXPECT_NE(error_of(wide + "DATA binary\n1 2 3\n").find("too few for 4 points of 8000000012"),
+            std::string::npos);
+  // 10^6 points claimed by 4 compressed bytes: more than LZF can expand them to.
+  std::string compressed = xyz + "WIDTH 1000\nHEIGHT 1000\nDATA binary_compressed\n";
+  compressed += std::string("\x04\0\0\0\x00\x1b\xb7\x00\x40\x01\x02\x03", 12);
+  EXPECT_NE(error_of(compressed).find("corrupt"), std::string::npos);
+}
+
 TEST(Pcd, EstimateIntrinsicsRecoversThePinhole) {
   const PointCloud cloud = PinholeCloud(64, 48, 520.0, 530.0, 31.2, 23.7);
   const CloudIntrinsics k = EstimateIntrinsics(cloud, "cloud");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -123,7 +124,9 @@ class LineReader {
   int Count(const char* what) {
     double value = 0;
     Numbers(1, what, &value);
-    if (value < 0 || value != std::floor(value)) Fail(std::string(what) + " must be a count");
+    // Compared as doubles before the cast: a count beyond int's range is not converted (UB).
+    if (!(value >= 0 && value <= std::numeric_limits<int>::max()) || value != std::floor(value))
+      Fail(std::string(what) + " must be a count");
     return static_cast<int>(value);
   }
   [[noreturn]] void Fail(const std::string& problem) const {

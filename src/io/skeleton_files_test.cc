@@ -145,6 +145,16 @@ std::vector<SkeletonJoint> FileFrame(bool mirror_x, bool swap_sides) {
   return frame;
 }
 
+// Found by fuzz/fuzz_skeleton.cc: a count beyond int's range was cast to int (UB, UBSan abort).
+TEST(Kinect2Skeleton, ACountBeyondTheIntRangeIsAnInputError) {
+  TempFolder folder;
+  const std::string path = folder.File("huge.skeleton");
+  std::ofstream(path) << "8.88889e+111\n";
+  const std::string message = ErrorOf([&] { ReadKinect2Skeleton(path); });
+  EXPECT_NE(message.find(path + ":1: the frame count must be a count"), std::string::npos)
+      << message;
+}
+
 TEST(SkeletonConvention, DetectsMirroredXFromTheDepth) {
   const Scene scene = RenderPerson();
   SkeletonConventionDetector detector(scene.camera, 0.001);
