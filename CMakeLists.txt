@@ -39,6 +39,7 @@ set(BODIES_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Folder
 
 add_subdirectory(src)
 add_subdirectory(apps)
+include(BodiesInstall)
 if(BODIES_ENABLE_BENCHMARKS)
   add_subdirectory(bench)
 endif()

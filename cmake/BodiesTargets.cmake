@@ -8,12 +8,17 @@ function(bodies_set_warnings target)
   endif()
 endfunction()
 
-# bodies_library(NAME SOURCES ... DEPS ...): a static library bodies_NAME with alias bodies::NAME.
+# bodies_library(NAME SOURCES ... DEPS ...): a static library bodies_NAME with alias bodies::NAME,
+# the same name it has when installed (BodiesInstall.cmake): src/NAME/*.h go to
+# include/bodies/NAME/, so `#include "NAME/x.h"` reads alike in the tree and in a consumer.
 function(bodies_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(bodies_${name} STATIC ${ARG_SOURCES})
   add_library(bodies::${name} ALIAS bodies_${name})
-  target_include_directories(bodies_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  set_target_properties(bodies_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(bodies_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                   $<INSTALL_INTERFACE:include/bodies>)
+  set_property(GLOBAL APPEND PROPERTY BODIES_LIBRARIES ${name})
   target_link_libraries(bodies_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   bodies_set_warnings(bodies_${name})
 endfunction()
