@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "apps/bodies/commands.h"
+#include "apps/bodies/progress_bar.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "pipeline/evaluation.h"
@@ -45,7 +46,7 @@ void AddEvalCommand(CLI::App& app) {
     const std::string json = EvaluationToJson(evaluation).dump(1) + "\n";
     if (!args->out.empty()) WriteFileAtomically(args->out, json);
     std::fputs(json.c_str(), stdout);
-    if (!args->json_only) std::fputs(EvaluationTable(evaluation).c_str(), stderr);
+    if (!args->json_only && !Quiet()) std::fputs(EvaluationTable(evaluation).c_str(), stderr);
   });
 }
 

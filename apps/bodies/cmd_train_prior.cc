@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "apps/bodies/commands.h"
+#include "apps/bodies/progress_bar.h"
 #include "core/error.h"
 #include "model/model_spec.h"
 #include "pipeline/prior_training.h"
@@ -52,7 +53,11 @@ void AddTrainPriorCommand(CLI::App& app) {
     const BodyModel model = LoadModel(args->model.spec, args->model.basis);
     const auto start = std::chrono::steady_clock::now();
     PriorTrainingSummary summary;
-    const PosePrior prior = TrainPriorFromBvh(model, args->bvh, args->training, &summary);
+    ProgressBar bar("train-prior", 1, "clips");
+    const PosePrior prior =
+        TrainPriorFromBvh(model, args->bvh, args->training, &summary,
+                          [&](int done, int clips) { bar.Update(done, clips); });
+    bar.Finish();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     prior.Save(args->out);

@@ -9,12 +9,54 @@
 #include <string>
 
 #include "apps/bodies/commands.h"
+#include "apps/bodies/progress_bar.h"
 #include "core/error.h"
 #include "core/interrupt.h"
+
+namespace {
+
+// One example per command, shown at the end of its --help (bodies_cli_test checks that every
+// command has one). Paths as in the README: the shared data in ../shared.
+struct Example {
+  const char* command;  // the command's path below `bodies`, words separated by a space
+  const char* line;
+};
+constexpr Example kExamples[] = {
+    {"model", "bodies model info --model makehuman:../shared/makehuman --basis macro"},
+    {"model info", "bodies model info --model makehuman:../shared/makehuman --basis macro"},
+    {"model export", "bodies model export --shape height-max=0.5 --out tall.glb"},
+    {"measure",
+     "bodies measure --model makehuman:../shared/makehuman --basis macro+measure "
+     "--shape weight-max=0.3"},
+    {"simulate", "bodies simulate --out SEQ --frames 120 --motion turn --seed 7"},
+    {"fit", "bodies fit SEQ --out R --model makehuman:../shared/makehuman --basis macro+measure"},
+    {"demo", "bodies demo --out bodies-demo --frames 120"},
+    {"eval", "bodies eval R1 SEQ1 R2 SEQ2 --out eval.json"},
+    {"train-prior", "bodies train-prior --bvh ../shared/mocap/cmu --out prior.json"},
+    {"import", "bodies import pcd ../shared/realdepth/pcl_five_people/five_people.pcd --out SEQ"},
+    {"report", "bodies report R SEQ --out R/report.html"},
+};
+
+void AddExamples(CLI::App& command, const std::string& path) {
+  for (const Example& example : kExamples) {
+    if (path == example.command) command.footer(std::string("Example: ") + example.line);
+  }
+  for (CLI::App* sub : command.get_subcommands([](CLI::App*) { return true; })) {
+    AddExamples(*sub, path.empty() ? sub->get_name() : path + " " + sub->get_name());
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"bodies: articulated motion and semantic body shape from depth sequences"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "bodies " BODIES_VERSION);
+  // Global, before or after the command: `bodies --quiet fit ...` or `bodies fit ... --quiet`.
+  app.add_flag_callback(
+      "--quiet,-q", [] { bodies::app::SetQuiet(true); },
+      "No progress and no informational lines on stderr (warnings and errors still)");
+  app.fallthrough();
   bodies::app::AddModelCommands(app);
   bodies::app::AddMeasureCommand(app);
   bodies::app::AddSimulateCommand(app);
@@ -24,6 +66,7 @@ int main(int argc, char** argv) {
   bodies::app::AddTrainPriorCommand(app);
   bodies::app::AddImportCommand(app);
   bodies::app::AddReportCommand(app);
+  AddExamples(app, "");
   // An unknown command, named (CLI11 would only say that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

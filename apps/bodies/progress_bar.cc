@@ -10,12 +10,17 @@ namespace bodies::app {
 namespace {
 constexpr int kBarWidth = 30;
 constexpr double kMinRedrawSeconds = 0.1;
+bool quiet = false;
 }  // namespace
 
-ProgressBar::ProgressBar(std::string label, int total)
+void SetQuiet(bool value) { quiet = value; }
+bool Quiet() { return quiet; }
+
+ProgressBar::ProgressBar(std::string label, int total, std::string unit)
     : label_(std::move(label)),
       total_(std::max(total, 1)),
-      enabled_(::isatty(STDERR_FILENO) != 0),
+      unit_(std::move(unit)),
+      enabled_(!quiet && ::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
@@ -30,6 +35,11 @@ void ProgressBar::Update(int done) {
     return;
   last_draw_ = now;
   Draw(done);
+}
+
+void ProgressBar::Update(int done, int total) {
+  total_ = std::max(total, 1);
+  Update(done);
 }
 
 void ProgressBar::Finish() {
@@ -47,8 +57,8 @@ void ProgressBar::Draw(int done) {
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.append(static_cast<std::size_t>(kBarWidth - filled), '.');
   const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
-  std::fprintf(stderr, "\r%s [%s] %d/%d  %.1f frames/s  ETA %.0f s   ", label_.c_str(), bar.c_str(),
-               done, total_, rate, eta);
+  std::fprintf(stderr, "\r%s [%s] %d/%d  %.1f %s/s  ETA %.0f s   ", label_.c_str(), bar.c_str(),
+               done, total_, rate, unit_.c_str(), eta);
   std::fflush(stderr);
 }
 

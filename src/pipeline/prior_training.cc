@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <mutex>
 #include <system_error>
 
 #include "core/error.h"
@@ -81,17 +82,24 @@ void PriorTrainingOptions::Check() const {
 
 std::vector<Eigen::VectorXd> PosesFromBvhFolder(const BodyModel& model, const std::string& folder,
                                                 const PriorTrainingOptions& options,
-                                                PriorTrainingSummary* summary) {
+                                                PriorTrainingSummary* summary,
+                                                const ClipProgress& progress) {
   options.Check();
   const std::vector<std::string> files = FindBvhClips(folder);
   std::vector<std::vector<Eigen::VectorXd>> clip_poses(files.size());
   std::vector<std::string> problems(files.size());  // empty = read fine
+  std::mutex progress_mutex;
+  int clips_done = 0;
   ParallelFor(files.size(), kClipsPerTask, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       try {
         clip_poses[i] = ClipPoses(files[i], model, options);
       } catch (const InputError& e) {
         problems[i] = e.what();
+      }
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++clips_done, static_cast<int>(files.size()));
       }
     }
   });
@@ -116,8 +124,10 @@ std::vector<Eigen::VectorXd> PosesFromBvhFolder(const BodyModel& model, const st
 }
 
 PosePrior TrainPriorFromBvh(const BodyModel& model, const std::string& folder,
-                            const PriorTrainingOptions& options, PriorTrainingSummary* summary) {
-  const std::vector<Eigen::VectorXd> poses = PosesFromBvhFolder(model, folder, options, summary);
+                            const PriorTrainingOptions& options, PriorTrainingSummary* summary,
+                            const ClipProgress& progress) {
+  const std::vector<Eigen::VectorXd> poses =
+      PosesFromBvhFolder(model, folder, options, summary, progress);
   PosePrior prior = PosePrior::Train(poses, options.pca);
   prior.bone_names = TrackedBoneNames(model);
   return prior;

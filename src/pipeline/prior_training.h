@@ -8,6 +8,7 @@
 // an acknowledgement; bandai/ is CC BY-NC, so a prior meant to ship must not be trained on it.
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,10 @@ struct PriorTrainingSummary {
 // is missing or holds none. Cheap: callers may use it to fail fast before loading a model.
 std::vector<std::string> FindBvhClips(const std::string& folder);
 
+// Called with (clips read so far, clips) after each clip, from the worker threads one at a time
+// (serialised by the caller of the callback, so it may draw a progress bar).
+using ClipProgress = std::function<void(int clips_done, int clips)>;
+
 // The subsampled, retargeted poses (model.pose_size() each) of every *.bvh under `folder`
 // (recursively), clips in sorted path order and frames in time order, so the result is the same
 // on every machine. InputError naming the folder when it is missing or holds no BVH file (or no
@@ -56,13 +61,15 @@ std::vector<std::string> FindBvhClips(const std::string& folder);
 // summary may be null.
 std::vector<Eigen::VectorXd> PosesFromBvhFolder(const BodyModel& model, const std::string& folder,
                                                 const PriorTrainingOptions& options = {},
-                                                PriorTrainingSummary* summary = nullptr);
+                                                PriorTrainingSummary* summary = nullptr,
+                                                const ClipProgress& progress = {});
 
 // PosePrior::Train on PosesFromBvhFolder's poses, with bone_names set to the names of
 // model.tracked_bones so that the prior is only used with the rig it was trained for.
 PosePrior TrainPriorFromBvh(const BodyModel& model, const std::string& folder,
                             const PriorTrainingOptions& options = {},
-                            PriorTrainingSummary* summary = nullptr);
+                            PriorTrainingSummary* summary = nullptr,
+                            const ClipProgress& progress = {});
 
 // The names of model.tracked_bones, in pose order (PosePrior::bone_names).
 std::vector<std::string> TrackedBoneNames(const BodyModel& model);
