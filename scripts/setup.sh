@@ -17,6 +17,7 @@ PACKAGES=(
   clang-format                       # format check in the test script
   clang libclang-rt-14-dev llvm      # sanitizer build, libFuzzer, symbolized reports
   chromium                           # report.html's browser test (headless)
+  parallel                           # scripts/batch.sh: many fits, each its own job
 )
 # Node.js bundles report.html's three.js viewer at build time and runs the browser and glTF
 # validator tests; any Node.js >= 18 will do, so one already installed is kept.
