@@ -63,10 +63,15 @@ install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" DESTINATION "${CMAKE_INSTALL_DOCDI
 
 # Installs this build into a fresh prefix and builds tests/consumer against it, through the CMake
 # package and through bodies.pc; the consumer's output must agree with the installed program's.
+# A sanitized build's libraries need the sanitizer runtimes in the consumer too (BodiesSanitizers).
 if(BODIES_ENABLE_TESTS)
+  set(consumer_flags "")
+  if(BODIES_ENABLE_SANITIZERS OR BODIES_ENABLE_FUZZERS)
+    set(consumer_flags "-fsanitize=address,undefined")
+  endif()
   add_test(NAME install_consumer_test
            COMMAND bash "${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer_test.sh"
                    "${PROJECT_BINARY_DIR}" "${CMAKE_COMMAND}" "${CMAKE_CXX_COMPILER}"
-                   "${CMAKE_CXX_COMPILER_LAUNCHER}")
+                   "${consumer_flags}" "${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(install_consumer_test PROPERTIES TIMEOUT 600)
 endif()

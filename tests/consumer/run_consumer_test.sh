@@ -2,9 +2,10 @@
 # ctest install_consumer_test: installs the build BUILD into a fresh prefix, builds
 # tests/consumer against it twice (find_package(bodies CONFIG), then bodies.pc with pkg-config)
 # and checks what each prints against the installed program's `bodies model info`.
-# Usage: run_consumer_test.sh BUILD CMAKE CXX [COMPILER_LAUNCHER]
+# Usage: run_consumer_test.sh BUILD CMAKE CXX [FLAGS [COMPILER_LAUNCHER]]
+# FLAGS: compile and link flags the build's libraries need in their users (a sanitizer build's).
 set -euo pipefail
-build=$1 cmake=$2 cxx=$3 launcher=${4:-}
+build=$1 cmake=$2 cxx=$3 extra_flags=${4:-} launcher=${5:-}
 here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d "$build/install_consumer_test.XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -39,6 +40,7 @@ launcher_arg=()
 [[ -n "$launcher" ]] && launcher_arg=(-DCMAKE_CXX_COMPILER_LAUNCHER="$launcher")
 "$cmake" -S "$here" -B "$work/cmake_build" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_COMPILER="$cxx" "${launcher_arg[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_EXE_LINKER_FLAGS="$extra_flags" \
   -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON >"$work/configure.log" 2>&1 \
   || { cat "$work/configure.log" >&2; fail "consumer configure failed"; }
 "$cmake" --build "$work/cmake_build" >"$work/build.log" 2>&1 \
@@ -50,6 +52,6 @@ grep -qx "package ${version#bodies }" <<<"$out" || fail "package version is not 
 flags=$(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags --libs bodies) \
   || fail "pkg-config bodies failed"
 # shellcheck disable=SC2086  # the flags are words
-${launcher:+"$launcher"} "$cxx" -std=c++20 -O1 "$here/main.cc" -o "$work/pc_consumer" $flags \
+${launcher:+"$launcher"} "$cxx" -std=c++20 -O1 $extra_flags "$here/main.cc" -o "$work/pc_consumer" $flags \
   || fail "consumer build with pkg-config failed (flags: $flags)"
 check "$("$work/pc_consumer")" "pkg-config"
