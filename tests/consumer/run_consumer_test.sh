@@ -19,6 +19,17 @@ for path in bin/bodies include/bodies/model/body_model.h lib/cmake/bodies/bodies
 done
 [[ ! -e "$work/prefix/include/bodies/energy/term_checks.h" ]] || fail "test support installed"
 
+# Every installed header finds what it includes in the installed tree: one translation unit
+# including them all (a header that needs a file left out of the install fails here).
+(cd "$work/prefix/include/bodies" && find . -name '*.h' | sort | sed 's|^\./\(.*\)$|#include "\1"|') \
+  >"$work/all_headers.cc"
+headers=$(wc -l <"$work/all_headers.cc")
+((headers >= 70)) || fail "only $headers headers installed"
+pc_cflags=$(PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig" pkg-config --cflags bodies)
+# shellcheck disable=SC2086  # the flags are words
+"$cxx" -std=c++20 -fsyntax-only $extra_flags $pc_cflags "$work/all_headers.cc" \
+  || fail "the $headers installed headers do not compile together"
+
 # The installed program: its version and the model's sizes.
 version=$("$work/prefix/bin/bodies" --version)
 info=$("$work/prefix/bin/bodies" model info)
