@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ctest batch_script_test: scripts/batch.sh (GNU parallel) on three tiny simulated sequences, the
 # middle one broken on purpose (its depth frames removed). The two good fits must be written, the
-# bad one listed as failed, and the batch must exit 1 without stopping at the failure.
+# bad one listed as failed, and the batch must exit 1 without stopping at the failure. Then the
+# same three as the tasks of a Slurm array (scripts/batch.slurm, run here without Slurm).
 # Usage: batch_test.sh BODIES WORK_PARENT
 set -euo pipefail
 bodies=$1
@@ -39,5 +40,21 @@ summary_status=0
 "$root/scripts/batch.sh" --summary "$work/out" >"$work/summary.txt" || summary_status=$?
 if [[ $summary_status -ne 1 ]] || ! grep -q "FAILED bad_b" "$work/summary.txt"; then
   fail "--summary exit $summary_status: $(cat "$work/summary.txt")"
+fi
+# The Slurm array script, run as Slurm would run each task (SLURM_ARRAY_TASK_ID 1..3).
+printf '%s\n' "$work/seq/good_a" "$work/seq/bad_b" "$work/seq/good_c" >"$work/list.txt"
+for task in 1 2 3; do
+  task_status=0
+  (cd "$work" && SLURM_ARRAY_TASK_ID=$task SLURM_SUBMIT_DIR=$root BODIES=$bodies \
+    bash "$root/scripts/batch.slurm" "$work/list.txt" "$work/slurm_out" --frames 4) || task_status=$?
+  expected=0
+  [[ $task == 2 ]] && expected=2
+  [[ $task_status == "$expected" ]] || fail "batch.slurm task $task exit $task_status, expected $expected"
+done
+summary_status=0
+"$root/scripts/batch.sh" --summary "$work/slurm_out" >"$work/slurm_summary.txt" || summary_status=$?
+if [[ $summary_status -ne 1 ]] || ! grep -q "FAILED bad_b" "$work/slurm_summary.txt" \
+   || ! grep -q "2 of 3 fits succeeded" "$work/slurm_summary.txt"; then
+  fail "batch.slurm --summary exit $summary_status: $(cat "$work/slurm_summary.txt")"
 fi
 echo "batch_script_test: ok, batch of 3 in $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s"
