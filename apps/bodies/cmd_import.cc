@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "apps/bodies/commands.h"
+#include "apps/bodies/progress_bar.h"
 #include "core/error.h"
 #include "io/importers.h"
 
@@ -54,7 +55,10 @@ void AddImportCommand(CLI::App& app) {
       options.skeleton = args->skeleton;
       options.skeleton_format = ParseSkeletonFormat(args->skeleton_format, "--skeleton-format");
     }
-    const ImportSummary summary = ImportSequence(options, args->out);
+    ProgressBar bar("import", 1);
+    const ImportSummary summary =
+        ImportSequence(options, args->out, [&](int done, int frames) { bar.Update(done, frames); });
+    bar.Finish();
 
     for (const std::string& warning : summary.warnings)
       std::fprintf(stderr, "bodies import: warning: %s\n", warning.c_str());

@@ -315,7 +315,8 @@ void ImportOptions::Check() const {
   convention.Check();
 }
 
-ImportSummary ImportSequence(const ImportOptions& options, const std::string& out_folder) {
+ImportSummary ImportSequence(const ImportOptions& options, const std::string& out_folder,
+                             const std::function<void(int done, int frames)>& progress) {
   options.Check();
   ImportSummary summary;
   const SourceFrames source = ListSource(options, summary.warnings);
@@ -419,6 +420,7 @@ ImportSummary ImportSequence(const ImportOptions& options, const std::string& ou
     writer.WriteDepth(i, *frame);
     if (has_rgb) writer.WriteRgb(i, rgb);
     if (detector) detector->AddFrame(skeleton.frames[static_cast<std::size_t>(i)], *frame);
+    if (progress) progress(i + 1, frames);
   }
   if (detector) {
     summary.convention = detector->Result();

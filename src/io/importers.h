@@ -22,6 +22,7 @@
 // recorded under "import" in sequence.json (which SequenceReader ignores).
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,6 +73,8 @@ struct ImportSummary {
 // core/atomic_file.h StagedFolder). InputError naming the file (and line) for a missing or
 // unreadable file, a list line or skeleton line that is malformed, an image that is not 16-bit
 // depth or 8-bit colour or differs in size from the first frame; nothing is written then.
-ImportSummary ImportSequence(const ImportOptions& options, const std::string& out_folder);
+// progress, when set, is called with (frames written, frames) after each frame.
+ImportSummary ImportSequence(const ImportOptions& options, const std::string& out_folder,
+                             const std::function<void(int done, int frames)>& progress = {});
 
 }  // namespace bodies
