@@ -81,11 +81,44 @@ FloorPlane FloorPlaneFinder::Find(const OrganizedPoints& points) {
     best.status = FloorStatus::kTooFewPoints;
     return best;
   }
-
-  std::mt19937 rng(options_.seed);
-  std::uniform_int_distribution<int> pick(0, samples - 1);
   const float cos_max_tilt = std::cos(options_.max_tilt_rad);
   const float sin_max_roll = std::sin(options_.max_roll_rad);
+
+  // Hypotheses are drawn from the sample points whose local surface could be the floor: a floor
+  // seen as a strip along the image's bottom (a wall close behind the person) holds ~10 % of the
+  // points, and three uniform draws all land on it once in ~1000, beyond the iteration budget.
+  // The local normal is the cross product of central differences half a stride wide.
+  candidates_.clear();
+  const int h = std::max(1, stride / 2);
+  for (int y = 0, index = 0; y < points.height(); y += stride) {
+    for (int x = 0; x < points.width(); x += stride) {
+      if (!points.IsValid(x, y)) continue;
+      const int here = index++;
+      if (x < h || y < h || x + h >= points.width() || y + h >= points.height()) continue;
+      if (!points.IsValid(x - h, y) || !points.IsValid(x + h, y) || !points.IsValid(x, y - h) ||
+          !points.IsValid(x, y + h)) {
+        continue;
+      }
+      const Eigen::Vector3f dx = points.points()(x + h, y) - points.points()(x - h, y);
+      const Eigen::Vector3f dy = points.points()(x, y + h) - points.points()(x, y - h);
+      const Eigen::Vector3f normal = dx.cross(dy);
+      const float norm = normal.norm();
+      if (norm > 0.0f && std::abs(normal.dot(options_.up_in_camera)) >= cos_max_tilt * norm) {
+        candidates_.push_back(here);
+      }
+    }
+  }
+  const int candidate_count = static_cast<int>(candidates_.size());
+  if (candidate_count < 3) {
+    best.status = FloorStatus::kNoFloor;
+    return best;
+  }
+
+  std::mt19937 rng(options_.seed);
+  std::uniform_int_distribution<int> pick_candidate(0, candidate_count - 1);
+  const auto pick = [&](std::mt19937& engine) {
+    return candidates_[static_cast<std::size_t>(pick_candidate(engine))];
+  };
   const float band = options_.inlier_distance_m;
   int best_score = 0;
   int needed_iterations = options_.ransac_iterations;
@@ -120,7 +153,7 @@ FloorPlane FloorPlaneFinder::Find(const OrganizedPoints& points) {
       best_score = score;
       best.normal_in_camera = normal;
       best.offset = offset;
-      const double w = static_cast<double>(score) / samples;
+      const double w = std::min(1.0, static_cast<double>(score) / candidate_count);
       const double miss_per_draw = 1.0 - w * w * w;
       if (miss_per_draw <= 0.0) break;
       needed_iterations = static_cast<int>(std::ceil(log_miss / std::log(miss_per_draw)));

@@ -90,6 +90,7 @@ class FloorPlaneFinder {
   std::vector<float> sample_x_;
   std::vector<float> sample_y_;
   std::vector<float> sample_z_;
+  std::vector<int> candidates_;  // samples whose local normal is within max_tilt_rad of up
   std::vector<float> inlier_depths_, inlier_rows_;  // the span tests, reused
 };
 

@@ -53,6 +53,38 @@ TEST(FloorPlane, RecoveredWithinOneCentimetreAndOneDegreeUnderNoise) {
   }
 }
 
+// A wall 3 m ahead of a level camera 1 m up: the floor is a strip along the image's bottom, a
+// tenth of the points, which uniform three-point draws hit together once in a thousand.
+TEST(FloorPlane, AFloorStripBelowANearWallIsFound) {
+  const PinholeCamera camera = ts::DefaultCamera();
+  ts::Scene scene;
+  const double tilt = 0.0, height = 1.0;
+  scene.planes.push_back(ts::FloorPlane(height, tilt));
+  const Eigen::Vector3d forward = ts::UpVector(tilt).cross(Eigen::Vector3d::UnitX());
+  scene.planes.push_back({-forward, forward.dot(forward * 3.0)});
+  ts::NoiseOptions noise;
+  noise.axial_sigma_scale = 1.0;
+  const ts::Rendered rendered = ts::Render(scene, camera, noise);
+  int floor_pixels = 0, valid = 0;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      valid += rendered.depth(x, y) > 0 ? 1 : 0;
+      floor_pixels += rendered.object(x, y) == ts::PlaneId(scene, 0) ? 1 : 0;
+    }
+  }
+  ASSERT_LT(floor_pixels, valid / 5);  // the scene is what the test says
+  OrganizedPoints points;
+  points.Compute(rendered.depth, noise.depth_scale, camera);
+  FloorPlaneFinder finder;
+  const FloorPlane floor = finder.Find(points);
+  ASSERT_TRUE(floor.found());
+  EXPECT_LT(ts::AngleBetween(floor.normal_in_camera, ts::UpVector(tilt).cast<float>()),
+            1.0 * kDegree);
+  // Seen 67-72 degrees off its normal and 2.4-3 m away, the strip's noise is about 2 cm (the
+  // room's near floor above gives 1 cm): its height is known to a quantization step.
+  EXPECT_NEAR(floor.offset, height, 0.03);
+}
+
 TEST(FloorPlane, SameSeedSamePlane) {
   const PinholeCamera camera = ts::DefaultCamera();
   ts::NoiseOptions noise;
