@@ -49,10 +49,10 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--displacement", args->sim.subject.bumps,
                   "Number of smooth non-blendshape bumps added to the subject (0 = none)")
       ->capture_default_str();
-  cmd->add_option("--wall-distance", args->sim.scene.wall_distance_m,
-                  "Metres from the subject's axis to the wall behind them (>= 0.15; real "
-                  "recordings: 0.2-0.5)")
-      ->capture_default_str();
+  cmd->add_option("--wall-distance", args->sim.wall_clearance_m,
+                  "Metres between the wall behind the subject and the farthest their body "
+                  "reaches towards it over the motion (real recordings: 0.2-0.5; default: the "
+                  "room's wall, 1.5 m behind their axis)");
   cmd->add_option("--furniture", args->sim.scene.furniture_count,
                   "Pieces of furniture beside the subject, 0.3-1.0 m to the side (chairs, "
                   "then tables or boxes)")

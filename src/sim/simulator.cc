@@ -171,6 +171,7 @@ void SimulatorOptions::Check() const {
     ThrowInputError("--wall-distance", "must be at least " + Metres(kMinWallDistanceM) +
                                            ": a nearer wall would cut the subject's back");
   }
+  if (!(wall_clearance_m >= 0)) ThrowInputError("--wall-distance", "must be >= 0");
   if (framing != "full" && framing != "upper")
     ThrowInputError("--framing " + framing, "expected 'full' or 'upper'");
   if (clothing != "none" && clothing != "loose")
@@ -285,6 +286,18 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
       upper_body ? CameraFromWorldAtHeight(height, distance, upper_tilt) : camera_at(distance);
   const Eigen::Isometry3d camera_from_model = camera_from_world * world_from_model;
   SceneOptions scene_options = options.scene;
+  double reach_m = 0;  // farthest the rendered surface comes towards the wall (-Z), over the motion
+  if (options.wall_clearance_m > 0) {
+    Skinner reach(loose ? layer_model : model);
+    reach.SetShape(subject.shape);
+    Eigen::VectorXd surface;
+    for (int f = 0; f < motion.num_frames(); ++f) {
+      reach.SetPose(motion.poses[f]);
+      reach.PoseVertices(surface);
+      for (Eigen::Index i = 2; i < surface.size(); i += 3) reach_m = std::max(reach_m, -surface[i]);
+    }
+    scene_options.wall_distance_m = reach_m + options.wall_clearance_m;
+  }
   std::optional<SecondPerson> second;
   if (options.second_person) {
     second = MakeSecondPerson(base_model, options, motion.num_frames());
@@ -448,6 +461,9 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   }
   nlohmann::json scene_json = {
       {"wall_distance_m", scene_options.wall_distance_m},
+      {"wall_clearance_m", options.wall_clearance_m > 0
+                               ? nlohmann::json(scene_options.wall_distance_m - reach_m)
+                               : nlohmann::json(nullptr)},
       {"clutter_count", scene_options.clutter_count},
       {"furniture", furniture_json},
       {"second_person", second_json},

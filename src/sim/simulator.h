@@ -52,13 +52,17 @@ struct SimulatorOptions {
   // 1.95 m above the floor, and a 2.1 m MakeHuman subject lost its head (stature fitted 4-10 cm
   // short without landmarks). 0 = the drawn distance whatever the subject.
   double min_edge_margin_px = 10;
-  SceneOptions scene;  // scene.wall_distance_m (--wall-distance), scene.furniture_count
+  SceneOptions scene;  // scene.wall_distance_m (from the axis), scene.furniture_count
   KinectNoiseOptions kinect;
   TrackerSimOptions tracker;  // its seed is replaced by one derived from `seed`
 
   // --- situations of real recordings (DESIGN.md "Real recordings"), all off by default ---
   // The wall must stand behind the subject's back (about 0.15 m behind their axis).
   static constexpr double kMinWallDistanceM = 0.15;
+  // > 0 (--wall-distance): the wall stands this far behind the farthest the subject's surface
+  // reaches towards it over the motion (arms swept round in a turn reach 0.6-0.8 m behind the
+  // axis), replacing scene.wall_distance_m: a body never passes through the wall.
+  double wall_clearance_m = 0;
   // A second person: another seeded random subject of the model, walking in place, facing a
   // seeded direction, second_person_*_behind_m behind the subject and second_person_*_side_m to
   // their left or right (uniform, seeded). The wall steps back to stand at least

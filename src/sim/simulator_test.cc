@@ -265,9 +265,13 @@ TEST(Simulator, ANearWallStandsThatFarBehindTheSubject) {
   SimulatorOptions o = OneIdealFrameOptions();
   o.scene.clutter_count = 0;  // clutter stands between the person and the wall: it would move
   const Simulated far = Simulate(o, "wall_far");
-  o.scene.wall_distance_m = 0.3;
+  o.wall_clearance_m = 0.3;
   const Simulated near = Simulate(o, "wall_near");
-  EXPECT_EQ(near.gt["scene"]["wall_distance_m"].get<double>(), 0.3);
+  // 0.3 m behind the farthest the body reaches: its back, 0.1-0.2 m behind its axis at rest.
+  const double axis_to_wall = near.gt["scene"]["wall_distance_m"].get<double>();
+  EXPECT_NEAR(near.gt["scene"]["wall_clearance_m"].get<double>(), 0.3, 1e-9);
+  EXPECT_GT(axis_to_wall, 0.3 + 0.1);
+  EXPECT_LT(axis_to_wall, 0.3 + 0.2);
   // The pixels that changed are the near wall's (it hides the far wall and the floor behind
   // it); the torso joint lies near the body's axis, the tilted camera spreads the wall's depth.
   const std::vector<Eigen::Vector2i> wall = ChangedPixels(far, near);
@@ -283,9 +287,9 @@ TEST(Simulator, ANearWallStandsThatFarBehindTheSubject) {
   std::printf("%zu wall pixels, %.2f-%.2f m (mean %.2f) behind the torso joint\n", wall.size(), lo,
               hi, mean);
   EXPECT_GT(wall.size(), near.depth_m.size() / 4);
-  EXPECT_GT(lo, 0.15);
-  EXPECT_LT(hi, 0.5);
-  EXPECT_NEAR(mean, 0.3, 0.05);
+  EXPECT_GT(lo, axis_to_wall - 0.15);
+  EXPECT_LT(hi, axis_to_wall + 0.2);
+  EXPECT_NEAR(mean, axis_to_wall, 0.05);
 }
 
 TEST(Simulator, FurnitureStandsBesideTheSubjectAndLeavesTheTruthAlone) {
@@ -452,7 +456,7 @@ TEST(Simulator, LooseClothingRendersTheLayerAndRecordsItsMeasurements) {
 TEST(Simulator, EverySituationIsSeededSameSeedSameBytes) {
   SimulatorOptions near = SmallOptions();
   near.frames = 2;
-  near.scene.wall_distance_m = 0.3;
+  near.wall_clearance_m = 0.3;
   near.scene.furniture_count = 2;
   near.remove_background = true;
   near.framing = "upper";
@@ -480,6 +484,7 @@ TEST(Simulator, BadSituationsAreInputErrors) {
     EXPECT_THROW(o.Check(), InputError);
   };
   rejects([](SimulatorOptions& o) { o.scene.wall_distance_m = 0.1; });  // cuts the body
+  rejects([](SimulatorOptions& o) { o.wall_clearance_m = -0.3; });
   rejects([](SimulatorOptions& o) { o.scene.furniture_count = -1; });
   rejects([](SimulatorOptions& o) { o.framing = "side"; });
   rejects([](SimulatorOptions& o) { o.clothing = "tight"; });
