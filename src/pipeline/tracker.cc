@@ -207,6 +207,10 @@ Tracker::Tracker(const BodyModel& model, const Eigen::VectorXd& shape,
     if (parts[v] == BodyPart::kLeftArm || parts[v] == BodyPart::kRightArm)
       vertex_edge_bleed_px_[v] += options_.outline_arm_extra_bleed_px;
   const std::vector<int> dominant = DominantBoneOfVertices(model_);
+  vertex_bone_ = dominant;
+  bone_vertices_.assign(static_cast<std::size_t>(model_.skeleton.size()), 0);
+  for (const int bone : dominant)
+    if (bone >= 0) ++bone_vertices_[static_cast<std::size_t>(bone)];
   for (std::size_t v = 0; v < dominant.size(); ++v) {
     if (dominant[v] >= 0) vertex_arm_side_[v] = bone_side[static_cast<std::size_t>(dominant[v])];
   }
@@ -918,6 +922,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_summary, extra_ms);
     KeepAttempt(best_attempt_, best_summary, frame_ms + extra_ms, pose);
   } else {
+    MarkBonesOutOfView(camera, previous_);
     Eigen::VectorXd predicted = previous_;
     // Only the root: the body's global motion is smooth, while extrapolating joint angles would
     // accelerate a limb that no data holds (an arm hidden behind the torso) away.
@@ -975,6 +980,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
           TrackFrame(depth, depth_scale, camera, mirrored ? &mirrored_features_ : features,
                      starts[h], /*with_smoothness=*/false, source);
       extra_ms += summary_.total_ms;
+      HoldBonesOutOfView(candidate);
       MirrorHiddenArm(candidate);
       skinner_.SetPose(candidate);
       AddCandidate(candidate, options_.recovery_yaw_penalty_m * yaws[h] + RecoveryMotionPenalty());
@@ -1042,6 +1048,35 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
   return pose;
 }
 
+void Tracker::MarkBonesOutOfView(const PinholeCamera& camera, const Eigen::VectorXd& pose) {
+  skinner_.SetPose(pose);
+  skinner_.PoseVertices(posed_);
+  bone_in_view_.assign(bone_vertices_.size(), 0);
+  for (int v = 0; v < model_.num_vertices(); ++v) {
+    const int bone = vertex_bone_[static_cast<std::size_t>(v)];
+    const Eigen::Vector3d p = posed_.segment<3>(3 * v);
+    if (bone < 0 || !(p.z() > 0)) continue;
+    const Eigen::Vector2d pixel = camera.Project(p);
+    if (pixel.x() >= 0 && pixel.y() >= 0 && pixel.x() <= camera.width - 1 &&
+        pixel.y() <= camera.height - 1)
+      ++bone_in_view_[static_cast<std::size_t>(bone)];
+  }
+  bone_out_of_view_.assign(bone_vertices_.size(), 0);
+  for (std::size_t bone = 0; bone < bone_vertices_.size(); ++bone) {
+    bone_out_of_view_[bone] =
+        bone_vertices_[bone] > 0 && bone_in_view_[bone] <= kOutOfViewShare * bone_vertices_[bone];
+  }
+  held_pose_ = pose;
+}
+
+void Tracker::HoldBonesOutOfView(Eigen::VectorXd& pose) const {
+  if (held_pose_.size() != pose.size()) return;
+  for (std::size_t bone = 0; bone < bone_out_of_view_.size(); ++bone) {
+    const int column = bone_out_of_view_[bone] ? PoseColumn(model_, static_cast<int>(bone)) : -1;
+    if (column >= 6) pose.segment<3>(column) = held_pose_.segment<3>(column);
+  }
+}
+
 Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double depth_scale,
                                     const PinholeCamera& camera,
                                     const FeatureObservations* features,
@@ -1094,6 +1129,13 @@ Eigen::VectorXd Tracker::TrackFrame(const Image<std::uint16_t>& depth, double de
         smoothness_scale_.segment<3>(column).setConstant(options_.hidden_arm_smoothness_scale);
         scaled = true;
       }
+    }
+    // So is every bone the previous pose put outside the image (MarkBonesOutOfView).
+    for (std::size_t bone = 0; bone < bone_out_of_view_.size(); ++bone) {
+      const int column = bone_out_of_view_[bone] ? PoseColumn(model_, static_cast<int>(bone)) : -1;
+      if (column < 6) continue;
+      smoothness_scale_.segment<3>(column).setConstant(options_.hidden_arm_smoothness_scale);
+      scaled = true;
     }
     if (scaled) {
       problem_.smoothness().SetColumnScale(smoothness_scale_);

@@ -138,9 +138,9 @@ struct TrackerOptions {
   bool mirror_hidden_arm = true;
   int hidden_arm_max_matches = 10;
   // The smoothness weight on the joint angles of an arm the previous frame did not see (behind
-  // the body, or pointing at the camera: no data on it) is multiplied by this, else the neutral
-  // prior, as strong as the smoothness term, moves it halfway to rest in every frame. 1 = no
-  // change. See docs/2026-12-19-tracker-options.md.
+  // the body, or pointing at the camera: no data on it), and of a bone it put outside the image,
+  // is multiplied by this, else the neutral prior, as strong as the smoothness term, moves it
+  // halfway to rest in every frame. 1 = no change. See docs/2026-12-19-tracker-options.md.
   double hidden_arm_smoothness_scale = 30;
   // The features of an arm the previous frame did not see keep at least this weight through
   // the outer iterations, where the schedule (feature_schedule) lowers the others: with no depth
@@ -601,6 +601,19 @@ class Tracker {
   // Per arm, the frames in a row (up to the last tracked one) that had too few surface matches
   // on it (mirror_hidden_arm); the arm unseen longer mirrors the other.
   int arm_unseen_frames_[2] = {0, 0};
+  // Each vertex's dominant bone, each bone's vertex count, and this frame's count of them the
+  // previous pose put inside the image: a bone with at most kOutOfViewShare of its vertices in
+  // view is held like a hidden arm (hidden_arm_smoothness_scale).
+  static constexpr double kOutOfViewShare = 0.1;
+  std::vector<int> vertex_bone_;
+  std::vector<int> bone_vertices_, bone_in_view_;
+  std::vector<std::uint8_t> bone_out_of_view_;
+  Eigen::VectorXd held_pose_;  // the pose MarkBonesOutOfView looked at
+  // Marks the bones `pose` puts (almost) wholly outside the image (bone_out_of_view_).
+  void MarkBonesOutOfView(const PinholeCamera& camera, const Eigen::VectorXd& pose);
+  // A recovery candidate, tracked without the smoothness term, keeps those bones as they were:
+  // no data can say where they went.
+  void HoldBonesOutOfView(Eigen::VectorXd& pose) const;
   // Sets the other arm's joint angles in `pose` to the mirror image of arm `from`'s.
   void MirrorArm(int from, Eigen::VectorXd& pose) const;
   // MirrorArm from the arm seen more recently, when the other was not seen in the last frame;

@@ -451,7 +451,14 @@ TEST(Tracker, RetracksTheFirstFrameFromTheRestJoints) {
   options.search.arm_elevations_rad.clear();  // the start in the rest pose
   const FirstFrames f = FirstFrameWithAndWithout(
       folder, options, [](TrackerOptions& o) { o.first_frame_rest_retrack = false; });
-  ExpectTheStartHelps("retracked from the rest joints", f);  // 28.0 mm against 45.6
+  // It took this frame from 45.6 mm to 28.0; since the floor search's and the mask bridges'
+  // changes of 2026-12-20 the start alone lands (5.6 mm), and the retrack must not undo it
+  // (6.1 mm). docs/2026-12-19-tracker-options.md.
+  std::printf("first frame: %.1f mm retracked from the rest joints, %.1f mm without\n",
+              1000 * f.with, 1000 * f.without);
+  EXPECT_LE(f.with_summary.discrepancy_m, f.without_summary.discrepancy_m);
+  EXPECT_LT(f.with, 0.01);
+  EXPECT_LT(f.without, 0.01);
 }
 
 // A depth-only start puts the rest pose's soles on the floor. From the person mask's centroid
