@@ -9,13 +9,15 @@
 #   scripts/eval_shape.sh                          # 4 x 4 sequences, landmarks
 #   FLAGS=--no-landmarks scripts/eval_shape.sh     # depth only
 #   CONFIG=my.json WORK=/tmp/shape scripts/eval_shape.sh
+#   SIM_FLAGS="--clothing loose" TRUTH=outer scripts/eval_shape.sh   # over clothes (issue 19)
 #
 # Environment: BODIES (the binary; default build/apps/bodies/bodies), BODIES_SHARED_DIR (default
 # ../shared: makehuman/), SUBJECTS (4), FIRST_SUBJECT (11: a held-out set, e.g. 21, checks a
 # setting chosen on the usual one), SEQUENCES (4), FRAMES (300), LANES (parallel fits, 2),
 # THREADS (per fit, 1), FLAGS (extra `fit` flags), CONFIG (a `fit --config` file), NAME (the fit
 # folder's name inside each sequence folder, default "fit"), WORK (kept folder; the sequences
-# are simulated once and reused by later runs with the same WORK; default a temporary folder).
+# are simulated once and reused by later runs with the same WORK; default a temporary folder),
+# SIM_FLAGS (extra `simulate` flags), TRUTH (`eval --truth`: body, or outer for a loose layer).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,6 +31,8 @@ LANES=${LANES:-2}
 THREADS=${THREADS:-1}
 NAME=${NAME:-fit}
 read -r -a FIT_FLAGS <<<"${FLAGS:-}"
+read -r -a SIMULATE_FLAGS <<<"${SIM_FLAGS:-}"
+TRUTH=${TRUTH:-body}
 [ -n "${CONFIG:-}" ] && FIT_FLAGS+=(--config "$(realpath "$CONFIG")")
 
 [ -x "$BODIES" ] || { echo "eval_shape: $BODIES: not built (cmake --build build --target bodies)" >&2; exit 2; }
@@ -60,7 +64,7 @@ lane() {
       rm -rf "$dir/seq"
       "$BODIES" simulate --out "$dir/seq" --model "$SPEC" --basis macro+measure \
         --subject-seed "$subject" --seed "$seed" --frames "$FRAMES" --displacement 6 \
-        --no-rgb >"$dir.simulate.log" 2>&1 ||
+        --no-rgb "${SIMULATE_FLAGS[@]}" >"$dir.simulate.log" 2>&1 ||
         { echo "eval_shape: simulate $dir failed (see $dir.simulate.log)" >&2; return 1; }
     fi
     "$BODIES" fit "$dir/seq" --out "$dir/$NAME" --model "$SPEC" --basis macro+measure \
@@ -84,4 +88,4 @@ for j in "${jobs[@]}"; do
   read -r subject seed <<<"$j"
   pairs+=("$WORK/seq_${subject}_$seed/$NAME" "$WORK/seq_${subject}_$seed/seq")
 done
-"$BODIES" eval "${pairs[@]}" --out "$WORK/$NAME.eval.json"
+"$BODIES" eval "${pairs[@]}" --truth "$TRUTH" --out "$WORK/$NAME.eval.json"

@@ -23,6 +23,7 @@ void AddEvalCommand(CLI::App& app) {
     std::vector<std::string> paths;
     bool json_only = false;
     std::string out;
+    std::string truth = "body";
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -33,6 +34,11 @@ void AddEvalCommand(CLI::App& app) {
       ->required();
   cmd->add_flag("--json-only", args->json_only, "Print the JSON only, without the tables");
   cmd->add_option("--out", args->out, "Also write the JSON report to this file");
+  cmd->add_option("--truth", args->truth,
+                  "The true measurements: body, or outer (a loose layer's outer surface: what a "
+                  "tape or scanner measures over the clothes; simulate --clothing loose)")
+      ->check(CLI::IsMember({"body", "outer"}))
+      ->capture_default_str();
   cmd->callback([args] {
     if (args->paths.size() % 2 != 0) {
       ThrowInputError("eval", "expected RESULT SEQ pairs, got " +
@@ -40,7 +46,9 @@ void AddEvalCommand(CLI::App& app) {
     }
     std::vector<SequenceEvaluation> sequences;
     for (std::size_t i = 0; i < args->paths.size(); i += 2) {
-      sequences.push_back(EvaluateSequenceFolders(args->paths[i], args->paths[i + 1]));
+      sequences.push_back(EvaluateSequenceFolders(
+          args->paths[i], args->paths[i + 1],
+          args->truth == "outer" ? "measurements_outer_cm" : "measurements_cm"));
     }
     const Evaluation evaluation = Evaluate(std::move(sequences), EvaluationOptions{});
     const std::string json = EvaluationToJson(evaluation).dump(1) + "\n";

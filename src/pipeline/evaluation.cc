@@ -263,7 +263,8 @@ std::optional<double> IsoLimitCm(const std::string& name, const EvaluationOption
 }
 
 SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::string& result_file,
-                                    const nlohmann::json& gt, const std::string& gt_file) {
+                                    const nlohmann::json& gt, const std::string& gt_file,
+                                    const std::string& truth_key) {
   SequenceEvaluation out;
   out.result_file = result_file;
   out.gt_file = gt_file;
@@ -335,7 +336,7 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
   // --- measurements (absent from --track-only results) ---
   if (result.contains("measurements_cm") && !result["measurements_cm"].is_null()) {
     const nlohmann::json& fitted = result["measurements_cm"];
-    const nlohmann::json& truth = Member(gt, "measurements_cm", gt_file, "");
+    const nlohmann::json& truth = Member(gt, truth_key, gt_file, "");
     for (const std::string& name : EvaluatedMeasurementNames()) {
       MeasurementError m;
       m.name = name;
@@ -347,8 +348,8 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
       }
       m.fitted_cm = FiniteNumber(Member(fitted, name, result_file, "measurements_cm"), result_file,
                                  "measurements_cm." + name);
-      m.true_cm = FiniteNumber(Member(truth, name, gt_file, "measurements_cm"), gt_file,
-                               "measurements_cm." + name);
+      m.true_cm =
+          FiniteNumber(Member(truth, name, gt_file, truth_key), gt_file, truth_key + "." + name);
       m.error_cm = m.fitted_cm - m.true_cm;
       out.measurements.push_back(m);
     }
@@ -356,7 +357,8 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
   return out;
 }
 
-SequenceEvaluation EvaluateSequenceFolders(const std::string& result, const std::string& sequence) {
+SequenceEvaluation EvaluateSequenceFolders(const std::string& result, const std::string& sequence,
+                                           const std::string& truth_key) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const std::string result_file =
@@ -364,7 +366,7 @@ SequenceEvaluation EvaluateSequenceFolders(const std::string& result, const std:
   const std::string gt_file = (fs::path(sequence) / "gt" / "gt.json").string();
   const nlohmann::json result_json = ReadJsonFile(result_file, "result file");
   const nlohmann::json gt_json = ReadJsonFile(gt_file, "ground truth (a simulated sequence)");
-  return EvaluateSequence(result_json, result_file, gt_json, gt_file);
+  return EvaluateSequence(result_json, result_file, gt_json, gt_file, truth_key);
 }
 
 const char* ToString(IsoVerdict verdict) {

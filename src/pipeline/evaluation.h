@@ -105,11 +105,15 @@ struct SequenceEvaluation {
 // Compares one parsed result.json with the parsed gt.json of its sequence; the file names are for
 // messages. InputError naming the file when a key is missing or malformed, the frame counts or
 // indices differ, the models differ, or a frame's joints are not the ground truth's joints.
+// `truth_key` names gt.json's measurements to compare with: "measurements_cm" (the body) or
+// "measurements_outer_cm" (a loose layer's outer surface, what a scanner measures over clothes).
 SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::string& result_file,
-                                    const nlohmann::json& gt, const std::string& gt_file);
+                                    const nlohmann::json& gt, const std::string& gt_file,
+                                    const std::string& truth_key = "measurements_cm");
 
 // Same, reading RESULT/result.json (or RESULT itself when it is a file) and SEQ/gt/gt.json.
-SequenceEvaluation EvaluateSequenceFolders(const std::string& result, const std::string& sequence);
+SequenceEvaluation EvaluateSequenceFolders(const std::string& result, const std::string& sequence,
+                                           const std::string& truth_key = "measurements_cm");
 
 enum class IsoVerdict {
   kPass,        // the whole confidence interval lies within +-limit

@@ -218,6 +218,29 @@ TEST(Evaluation, UnavailableMeasurementsAreLeftOut) {
   EXPECT_TRUE(EvaluationToJson(e)["sequences"][0]["measurements_cm"]["thigh"].is_null());
 }
 
+// A loose layer's sequence has the outer surface's girths too: --truth outer scores against them.
+TEST(Evaluation, OuterTruthScoresAgainstTheLayersMeasurements) {
+  nlohmann::json gt = MakeGt(7);
+  const std::map<std::string, double> errors = {{"chest", 3.0},     {"waist", 3.0},
+                                                {"hips", 3.0},      {"thigh", 2.0},
+                                                {"upper_arm", 1.0}, {"height", 0.0}};
+  const nlohmann::json result = MakeResult(gt, errors);
+  EXPECT_THROW(EvaluateSequence(result, "r.json", gt, "gt.json", "measurements_outer_cm"),
+               InputError);
+  nlohmann::json outer = gt["measurements_cm"];
+  for (const auto& [name, error] : errors) outer[name] = outer[name].get<double>() + 0.5 * error;
+  gt["measurements_outer_cm"] = outer;
+  const SequenceEvaluation body = EvaluateSequence(result, "r.json", gt, "gt.json");
+  const SequenceEvaluation over =
+      EvaluateSequence(result, "r.json", gt, "gt.json", "measurements_outer_cm");
+  ASSERT_EQ(body.measurements.size(), over.measurements.size());
+  for (std::size_t k = 0; k < body.measurements.size(); ++k) {
+    const std::string& name = body.measurements[k].name;
+    EXPECT_NEAR(body.measurements[k].error_cm, errors.at(name), 1e-9) << name;
+    EXPECT_NEAR(over.measurements[k].error_cm, 0.5 * errors.at(name), 1e-9) << name;
+  }
+}
+
 TEST(Evaluation, IsoVerdictNeedsTheWholeIntervalWithinTheLimit) {
   const Evaluation e = FiveSequences();
   EXPECT_EQ(e.sequences_with_measurements, 5);
