@@ -110,11 +110,8 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
       for (int k = 2; k <= reach; ++k) {
         neighbour += step;
         if (depth[neighbour] > 0.0f) {
-          // Only to a farther surface: a part reaching out from behind a nearer one, and with
-          // seeds only to a depth the seeds near that pixel span (a wall close behind the
-          // person, seen across the projector's shadow beside them, is none).
-          if (depth[neighbour] > z && BridgeTargetPlausible(neighbour, depth[neighbour]))
-            accept(neighbour, options_.bridge_depth_m);
+          // Only to a farther surface: a part reaching out from behind a nearer one.
+          if (depth[neighbour] > z) accept(neighbour, options_.bridge_depth_m);
           return;
         }
       }
@@ -127,42 +124,6 @@ int PersonSegmenter::Grow(const OrganizedPoints& points, int label, const Eigen:
   const int count = static_cast<int>(queue_.size());
   queue_.clear();
   return count;
-}
-
-void PersonSegmenter::BuildSeedDepthCells(const PinholeCamera& camera, int width, int height,
-                                          std::span<const Eigen::Vector3f> seeds_in_camera) {
-  constexpr float kInfinity = std::numeric_limits<float>::infinity();
-  cells_image_width_ = width;
-  cells_x_ = (width + kSeedCellPx - 1) / kSeedCellPx;
-  cells_y_ = (height + kSeedCellPx - 1) / kSeedCellPx;
-  const auto cells = static_cast<std::size_t>(cells_x_) * static_cast<std::size_t>(cells_y_);
-  seed_cell_min_.assign(cells, kInfinity);
-  seed_cell_max_.assign(cells, -kInfinity);
-  for (const Eigen::Vector3f& seed : seeds_in_camera) {
-    if (!seed.allFinite() || !(seed.z() > 0.0f)) continue;
-    const Eigen::Vector2d pixel = camera.Project(seed.cast<double>());
-    const auto x = static_cast<int>(std::floor(pixel.x()));
-    const auto y = static_cast<int>(std::floor(pixel.y()));
-    if (x < 0 || y < 0 || x >= width || y >= height) continue;
-    // Each seed counts in its cell and the 8 around it: a part seen a few pixels off its
-    // previous place still finds its depth.
-    const int cx = x / kSeedCellPx, cy = y / kSeedCellPx;
-    for (int j = std::max(0, cy - 1); j <= std::min(cells_y_ - 1, cy + 1); ++j) {
-      for (int i = std::max(0, cx - 1); i <= std::min(cells_x_ - 1, cx + 1); ++i) {
-        const auto cell = static_cast<std::size_t>(j * cells_x_ + i);
-        seed_cell_min_[cell] = std::min(seed_cell_min_[cell], seed.z());
-        seed_cell_max_[cell] = std::max(seed_cell_max_[cell], seed.z());
-      }
-    }
-  }
-}
-
-bool PersonSegmenter::BridgeTargetPlausible(std::int32_t pixel, float z) const {
-  if (cells_x_ == 0) return true;
-  const int x = pixel % cells_image_width_, y = pixel / cells_image_width_;
-  const auto cell = static_cast<std::size_t>((y / kSeedCellPx) * cells_x_ + x / kSeedCellPx);
-  const float tolerance = options_.seed_depth_tolerance_m;
-  return z >= seed_cell_min_[cell] - tolerance && z <= seed_cell_max_[cell] + tolerance;
 }
 
 int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const FloorPlane* floor,
@@ -193,7 +154,6 @@ int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const Floor
     labels_(x, y) = kLabel;
     queue_.push_back(y * points.width() + x);
   }
-  BuildSeedDepthCells(camera, points.width(), points.height(), seeds_in_camera);
   if (options_.seed_box_margin_m > 0.0f) {
     box_min.array() -= options_.seed_box_margin_m;
     box_max.array() += options_.seed_box_margin_m;
@@ -204,7 +164,6 @@ int PersonSegmenter::SegmentFromSeeds(const OrganizedPoints& points, const Floor
   mask->Resize(points.width(), points.height());
   if (queue_.empty()) return 0;
   const int count = Grow(points, kLabel, box_min, box_max);
-  cells_x_ = 0;  // LabelAll's regions have no seeds: their bridges are not gated
   for (std::size_t i = 0; i < labels_.size(); ++i)
     mask->data()[i] = labels_.data()[i] == kLabel ? kMaskOn : 0;
   return count;

@@ -37,10 +37,7 @@ struct SegmentationOptions {
   // reaches out from behind it across such a strip, 0.3-0.5 m farther than the torso's edge.
   // Only missing data is crossed, never measured background, and never towards a nearer
   // surface (a hand in front of the chest, ringed by its shadow, stays out: the tracker cannot
-  // tell which way a foreshortened arm points and was pulled 1 m off by it). With seeds, the
-  // pixel beyond must lie within seed_depth_tolerance_m of the depths the seeds around it span:
-  // a wall 0.3 m behind the person, seen across the projector's shadow, is not joined. 0
-  // disables.
+  // tell which way a foreshortened arm points and was pulled 1 m off by it); 0 disables.
   int bridge_gap_px = 16;
   float bridge_depth_m = 0.6f;
   // Growth stays inside the seeds' 3D bounding box grown by this margin; <= 0 disables the box.
@@ -125,17 +122,6 @@ class PersonSegmenter {
   // already in queue_, labelling them `label` in labels_. Returns the region's pixel count.
   int Grow(const OrganizedPoints& points, int label, const Eigen::Vector3f& box_min,
            const Eigen::Vector3f& box_max);
-
-  // The depth range of the seeds per kSeedCellPx cell (each seed also counts in the 8 cells
-  // around its own), which gates SegmentFromSeeds' bridges; cells_x_ = 0 when unset.
-  static constexpr int kSeedCellPx = 16;
-  void BuildSeedDepthCells(const PinholeCamera& camera, int width, int height,
-                           std::span<const Eigen::Vector3f> seeds_in_camera);
-  // A bridge may land on `pixel` (index) at depth z: within seed_depth_tolerance_m of the
-  // depths its cell's seeds span.
-  bool BridgeTargetPlausible(std::int32_t pixel, float z) const;
-  int cells_x_ = 0, cells_y_ = 0, cells_image_width_ = 0;
-  std::vector<float> seed_cell_min_, seed_cell_max_;
 
   SegmentationOptions options_;
   Image<std::uint8_t> eligible_;

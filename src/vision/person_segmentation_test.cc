@@ -170,10 +170,6 @@ TEST(PersonSegmentation, BridgesMissingDataOnlyTowardsAFartherPartNearInDepth) {
     for (int x = 40; x < 54; ++x) depth(x, y) = 2100;  // a hand in front
     for (int x = 54; x < 60; ++x) depth(x, y) = 0;
   }
-  for (int y = 75; y < 100; ++y) {
-    for (int x = 20; x < 57; ++x) depth(x, y) = 2800;  // a wall 0.3 m behind the torso
-    for (int x = 57; x < 60; ++x) depth(x, y) = 0;     // the projector's shadow
-  }
   PinholeCamera camera;
   camera.width = kWidth;
   camera.height = kHeight;
@@ -182,10 +178,7 @@ TEST(PersonSegmentation, BridgesMissingDataOnlyTowardsAFartherPartNearInDepth) {
   camera.cy = 59.5;
   OrganizedPoints points;
   points.Compute(depth, 0.001, camera);
-  // The previous pose: the torso, and the arm a few pixels off its place, on the strip without
-  // data (so it seeds nothing itself, and the arm is reached only across the strip).
-  const std::vector<Eigen::Vector3f> seeds = {points.points()(75, 60),
-                                              camera.Unproject(93, 27, 2.85).cast<float>()};
+  const Eigen::Vector3f seed = points.points()(75, 60);
   const auto in_mask = [](const Image<std::uint8_t>& mask, int x, int y) {
     return mask(x, y) != 0;
   };
@@ -194,23 +187,22 @@ TEST(PersonSegmentation, BridgesMissingDataOnlyTowardsAFartherPartNearInDepth) {
   options.seed_box_margin_m = 0;  // no box: only continuity decides
   PersonSegmenter bridging(options);
   Image<std::uint8_t> mask;
-  bridging.SegmentFromSeeds(points, nullptr, seeds, &mask);
+  bridging.SegmentFromSeeds(points, nullptr, std::span<const Eigen::Vector3f>(&seed, 1), &mask);
   EXPECT_TRUE(in_mask(mask, 75, 60));
   EXPECT_TRUE(in_mask(mask, 110, 27)) << "the arm behind the torso";
   EXPECT_FALSE(in_mask(mask, 45, 55)) << "the hand in front, towards a nearer surface";
   EXPECT_FALSE(in_mask(mask, 130, 27)) << "the wall, 1.15 m behind the arm";
   EXPECT_FALSE(in_mask(mask, 92, 27)) << "no data";
-  EXPECT_FALSE(in_mask(mask, 40, 85)) << "the wall beside the torso, deeper than any seed near it";
 
   options.bridge_gap_px = 0;
   PersonSegmenter strict(options);
-  strict.SegmentFromSeeds(points, nullptr, seeds, &mask);
+  strict.SegmentFromSeeds(points, nullptr, std::span<const Eigen::Vector3f>(&seed, 1), &mask);
   EXPECT_TRUE(in_mask(mask, 75, 60));
   EXPECT_FALSE(in_mask(mask, 110, 27));
 
   options.bridge_gap_px = 4;  // narrower than the strip
   PersonSegmenter short_reach(options);
-  short_reach.SegmentFromSeeds(points, nullptr, seeds, &mask);
+  short_reach.SegmentFromSeeds(points, nullptr, std::span<const Eigen::Vector3f>(&seed, 1), &mask);
   EXPECT_FALSE(in_mask(mask, 110, 27));
 }
 
