@@ -6,6 +6,7 @@
 // docs/2026-12-19-person-detection.md).
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -19,7 +20,10 @@
 #include "core/error.h"
 #include "io/sequence.h"
 #include "model/model_spec.h"
+#include "model/skinning.h"
 #include "pipeline/tracker.h"
+#include "vision/organized_points.h"
+#include "vision/person_segmentation.h"
 #include "vision/static_background.h"
 
 namespace bodies {
@@ -57,19 +61,66 @@ int Run(int argc, char** argv) {
   StaticBackground background;
   const int count = reader.num_frames();
   const int samples = std::min(count, 20);
+  using Clock = std::chrono::steady_clock;
+  const auto ms_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
   if (use_background && samples >= 5) {
+    double add_ms = 0;
     background.Start(info.camera.width, info.camera.height, samples);
     for (int k = 0; k < samples; ++k) {
       reader.ReadDepth(static_cast<int>((static_cast<long>(k) * count) / samples), depth);
+      const Clock::time_point t0 = Clock::now();
       background.Add(depth, info.depth_scale);
+      add_ms += ms_since(t0);
     }
+    const Clock::time_point t0 = Clock::now();
     background.Finish();
+    std::printf(
+        "static background: %d frames, %.1f ms to add them (decoding aside), %.1f ms to "
+        "finish\n",
+        samples, add_ms, ms_since(t0));
   }
   for (const int f : frames) {
     Tracker tracker(model, Eigen::VectorXd());
     if (background.samples() > 0) tracker.SetBackground(background.depth_m());
     reader.ReadDepth(f, depth);
+    Clock::time_point t0 = Clock::now();
     const Tracker::PersonStart start = tracker.FindPerson(depth, info.depth_scale, info.camera);
+    const double search_ms = ms_since(t0);
+    // What detection costs a frame after the first: the mask grown from the found pose's
+    // vertices, with the static background's motion test and without it (median of 21).
+    double mask_ms[2] = {0, 0};
+    if (start.found) {
+      OrganizedPoints points;
+      points.Compute(depth, info.depth_scale, info.camera);
+      Skinner skinner(model);
+      skinner.SetPose(start.pose);
+      Eigen::VectorXd posed;
+      skinner.PoseVertices(posed);
+      std::vector<Eigen::Vector3f> seeds;
+      for (int i = 0; i < model.num_vertices(); i += 16)  // seed_vertex_stride
+        seeds.push_back(posed.segment<3>(3 * i).cast<float>());
+      PersonSegmenter segmenter;
+      Image<std::uint8_t> mask;
+      const FloorPlane* floor = tracker.floor().found() ? &tracker.floor() : nullptr;
+      for (int with = 0; with < 2; ++with) {
+        std::vector<double> times;
+        for (int r = 0; r < 21; ++r) {
+          t0 = Clock::now();
+          segmenter.SegmentFromSeeds(
+              points, floor, seeds, &mask,
+              with != 0 && background.samples() > 0 ? &background.depth_m() : nullptr);
+          times.push_back(ms_since(t0));
+        }
+        std::nth_element(times.begin(), times.begin() + 10, times.end());
+        mask_ms[with] = times[10];
+      }
+    }
+    std::printf(
+        "frame %d: person search %.1f ms; mask from the pose %.2f ms, %.2f ms with the "
+        "background\n",
+        f, search_ms, mask_ms[0], mask_ms[1]);
     std::printf("frame %d: floor %s, %s (score %.3f, iou %.3f, stature %.2f m)\n", f,
                 tracker.floor().found() ? "found" : "none", start.found ? "person" : "NO PERSON",
                 start.score, start.iou, start.stature_m);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Tracking in the situations of real recordings (DESIGN.md "Real recordings") that the simulator
-# reproduces: a wall 0.3 m behind the person, furniture beside them, a second person behind,
+# reproduces: the turn started facing away, a wall 0.3 m behind the person (behind the farthest
+# their arms reach), furniture beside them, a second person behind,
 # background removed by the sensor SDK, upper-body framing at 0.7-1.2 m, the T, A and Psi
 # scanning poses held while turning, and loose clothing; plus the plain turn for reference.
 # Each situation is one simulated sequence (seed 7), tracked by `bodies fit --track-only` (the
@@ -37,6 +38,7 @@ fi
 # name: simulate flags
 declare -A FLAGS=(
   [turn]=""
+  [away]="--start-yaw 180"
   [wall]="--wall-distance 0.3"
   [furniture]="--furniture 2"
   [second_person]="--second-person"
@@ -47,7 +49,7 @@ declare -A FLAGS=(
   [psi]="--motion psi"
   [loose]="--clothing loose"
 )
-SITUATIONS=${SITUATIONS:-turn wall furniture second_person no_background upper_body tpose apose psi loose}
+SITUATIONS=${SITUATIONS:-turn away wall furniture second_person no_background upper_body tpose apose psi loose}
 
 ROWS="$WORK/rows.txt"
 : >"$ROWS"

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <numbers>
 
 #include "apps/bodies/commands.h"
 #include "apps/bodies/progress_bar.h"
@@ -26,6 +27,7 @@ void AddSimulateCommand(CLI::App& app) {
     std::string noise = "kinect1";
     bool no_rgb = false;
     bool no_landmarks = false;
+    double start_yaw_deg = 0;
     SimulatorOptions sim;
   };
   auto args = std::make_shared<Args>();
@@ -44,6 +46,10 @@ void AddSimulateCommand(CLI::App& app) {
                   "turn, walk, arms, bvh:FILE, or a scanning pose held while turning in place: "
                   "tpose (arms horizontal), apose (arms 45 deg down), psi (upper arms up, "
                   "forearms vertical)")
+      ->capture_default_str();
+  cmd->add_option("--start-yaw", args->start_yaw_deg,
+                  "The subject's facing at the first frame of a turn or scanning pose, degrees "
+                  "(0 faces the camera, 180 faces away)")
       ->capture_default_str();
   cmd->add_option("--noise", args->noise, "kinect1 or none")->capture_default_str();
   cmd->add_option("--displacement", args->sim.subject.bumps,
@@ -77,6 +83,7 @@ void AddSimulateCommand(CLI::App& app) {
       ThrowInputError("--noise " + args->noise, "expected 'kinect1' or 'none'");
     }
     args->sim.noise = args->noise == "kinect1";
+    args->sim.motion_options.turn_start_rad = args->start_yaw_deg * std::numbers::pi / 180.0;
     args->sim.rgb = !args->no_rgb;
     args->sim.landmarks = !args->no_landmarks;
     const BodyModel model = LoadModel(args->model.spec, args->model.basis);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <opencv2/imgproc.hpp>
 
@@ -852,6 +853,17 @@ void Tracker::KeepAttempt(const Attempt& attempt, const TrackerSummary& summary,
   }
 }
 
+const FeatureObservations& Tracker::MirroredFeatures(const FeatureObservations& features) {
+  mirrored_features_ = features;
+  for (std::size_t j = 0; j < mirror_.size(); ++j) {
+    if (mirror_[j] < 0) continue;
+    const auto m = static_cast<std::size_t>(mirror_[j]);
+    mirrored_features_.positions_in_camera[j] = features.positions_in_camera[m];
+    mirrored_features_.confidence[j] = features.confidence[m];
+  }
+  return mirrored_features_;
+}
+
 template <typename Track>
 void Tracker::KeepTheBetter(Attempt& saved, Eigen::VectorXd& pose, Track&& track) {
   const TrackerSummary kept = summary_;
@@ -912,6 +924,20 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
             *StartPose(depth, depth_scale, camera, features, source, /*on_floor=*/false));
       });
     }
+    // Depth barely tells a person facing the camera from one facing away (the outline is almost
+    // symmetric; the feet, the face and the seat tell), and a skeleton tracker facing away swaps
+    // left and right: the start turned half a turn, with the landmarks' sides swapped, is tracked
+    // too, and the better by depth discrepancy kept.
+    if (options_.start_facing_away) {
+      const Eigen::Vector3d up = floor_.found() ? floor_.normal_in_camera.cast<double>().eval()
+                                                : Eigen::Vector3d(0, -1, 0);
+      const Eigen::VectorXd turned = TurnedPose(*start, up, std::numbers::pi);
+      const FeatureObservations* turned_features =
+          features ? &MirroredFeatures(*features) : nullptr;
+      KeepTheBetter(first_frame_attempt_, pose, [&] {
+        return TrackFirstFrame(depth, depth_scale, camera, turned_features, source, turned);
+      });
+    }
     // The starts hold both arms alike; one arm raised, or held otherwise, is looked for with the
     // recovery's arm hypotheses (charged for their motion from this frame's own pose).
     previous_ = pose;
@@ -957,14 +983,8 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     if (features) {
       starts.push_back(InitialPose(depth, depth_scale, camera, features, source));
       yaws.push_back(0);
-      mirrored_features_ = *features;
-      for (std::size_t j = 0; j < mirror_.size(); ++j) {
-        if (mirror_[j] < 0) continue;
-        const auto m = static_cast<std::size_t>(mirror_[j]);
-        mirrored_features_.positions_in_camera[j] = features->positions_in_camera[m];
-        mirrored_features_.confidence[j] = features->confidence[m];
-      }
-      starts.push_back(InitialPose(depth, depth_scale, camera, &mirrored_features_, source));
+      starts.push_back(
+          InitialPose(depth, depth_scale, camera, &MirroredFeatures(*features), source));
       yaws.push_back(0);
     }
     double extra_ms = 0;

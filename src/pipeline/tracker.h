@@ -123,6 +123,9 @@ struct TrackerOptions {
   // ... and its rest pose's soles on the floor plane, when there is one (the centroid alone
   // leaves the body a few cm high; see docs/2026-12-19-tracker-options.md).
   bool start_on_floor = true;
+  // The first frame is also tracked from the start turned half a turn (landmarks' sides
+  // swapped), the better by depth discrepancy kept: a person may start facing away.
+  bool start_facing_away = true;
   // TrackNext's constant-velocity prediction: a frame starts from the previous pose plus this
   // fraction of the root's last frame-to-frame change (a person turning in place moves ~1 degree
   // per frame; starting from the previous pose, the smoothness term holds the solve back and the
@@ -614,6 +617,8 @@ class Tracker {
   // A recovery candidate, tracked without the smoothness term, keeps those bones as they were:
   // no data can say where they went.
   void HoldBonesOutOfView(Eigen::VectorXd& pose) const;
+  // `features` with each joint's left and right swapped (mirror_), in mirrored_features_.
+  const FeatureObservations& MirroredFeatures(const FeatureObservations& features);
   // Sets the other arm's joint angles in `pose` to the mirror image of arm `from`'s.
   void MirrorArm(int from, Eigen::VectorXd& pose) const;
   // MirrorArm from the arm seen more recently, when the other was not seen in the last frame;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <random>
 
 #include "core/error.h"
@@ -290,6 +291,19 @@ TEST(Simulator, ANearWallStandsThatFarBehindTheSubject) {
   EXPECT_GT(lo, axis_to_wall - 0.15);
   EXPECT_LT(hi, axis_to_wall + 0.2);
   EXPECT_NEAR(mean, axis_to_wall, 0.05);
+}
+
+// --start-yaw 180: the turn starts with the subject's back to the camera, the left shoulder on
+// the image's left.
+TEST(Simulator, AStartYawOfHalfATurnFacesAway) {
+  SimulatorOptions o = OneIdealFrameOptions();
+  const Simulated facing = Simulate(o, "yaw_0");
+  o.motion_options.turn_start_rad = std::numbers::pi;
+  const Simulated away = Simulate(o, "yaw_180");
+  EXPECT_FALSE(facing.gt["frames"][0]["faces_away"].get<bool>());
+  EXPECT_TRUE(away.gt["frames"][0]["faces_away"].get<bool>());
+  EXPECT_GT(facing.Joint("left_shoulder").x(), facing.Joint("right_shoulder").x());
+  EXPECT_LT(away.Joint("left_shoulder").x(), away.Joint("right_shoulder").x());
 }
 
 TEST(Simulator, FurnitureStandsBesideTheSubjectAndLeavesTheTruthAlone) {
