@@ -925,17 +925,17 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       });
     }
     // Depth barely tells a person facing the camera from one facing away (the outline is almost
-    // symmetric; the feet, the face and the seat tell), and a skeleton tracker facing away swaps
-    // left and right: the start turned half a turn, with the landmarks' sides swapped, is tracked
-    // too, and the better by depth discrepancy kept.
-    if (options_.start_facing_away) {
+    // symmetric; the feet, the face and the seat tell): without landmarks the start turned half
+    // a turn is tracked too, and the better by depth discrepancy kept. With landmarks the start
+    // faces the camera: skeleton trackers start on a user who faces them, and on MSR Action3D
+    // (facing, labels right) the turned start with swapped labels won on depth and put the
+    // joints 13.7 cm off against 2.9.
+    if (options_.start_facing_away && !features) {
       const Eigen::Vector3d up = floor_.found() ? floor_.normal_in_camera.cast<double>().eval()
                                                 : Eigen::Vector3d(0, -1, 0);
       const Eigen::VectorXd turned = TurnedPose(*start, up, std::numbers::pi);
-      const FeatureObservations* turned_features =
-          features ? &MirroredFeatures(*features) : nullptr;
       KeepTheBetter(first_frame_attempt_, pose, [&] {
-        return TrackFirstFrame(depth, depth_scale, camera, turned_features, source, turned);
+        return TrackFirstFrame(depth, depth_scale, camera, nullptr, source, turned);
       });
     }
     // The starts hold both arms alike; one arm raised, or held otherwise, is looked for with the

@@ -123,8 +123,8 @@ struct TrackerOptions {
   // ... and its rest pose's soles on the floor plane, when there is one (the centroid alone
   // leaves the body a few cm high; see docs/2026-12-19-tracker-options.md).
   bool start_on_floor = true;
-  // The first frame is also tracked from the start turned half a turn (landmarks' sides
-  // swapped), the better by depth discrepancy kept: a person may start facing away.
+  // Without landmarks, the first frame is also tracked from the start turned half a turn, the
+  // better by depth discrepancy kept: a person may start facing away.
   bool start_facing_away = true;
   // TrackNext's constant-velocity prediction: a frame starts from the previous pose plus this
   // fraction of the root's last frame-to-frame change (a person turning in place moves ~1 degree
