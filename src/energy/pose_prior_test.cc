@@ -1,6 +1,7 @@
 #include "energy/pose_prior.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Dense>
 
@@ -57,7 +58,9 @@ SyntheticPoses MakePoses(int count, std::mt19937& rng) {
 }
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("bodies_pose_prior_test_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("bodies_pose_prior_test_" + name + "_" + std::to_string(::getpid())))
+      .string();
 }
 
 void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
