@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/markup.h"
 
 namespace bodies {
 namespace {
@@ -27,33 +28,6 @@ std::string Number(double value, int decimals) {
   const auto result =
       std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, decimals);
   return std::string(buffer, result.ptr);
-}
-
-std::string EscapeXml(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 bool Overlap(const TagBox& a, const TagBox& b, double padding) {
@@ -128,7 +102,7 @@ std::string TagCloudSvg(std::span<const std::pair<std::string, double>> weights,
            "\">\n<title>Semantic body tags</title>\n<text class=\"note\" x=\"" +
            Number(kEmptyWidthPx / 2, kCoordinateDecimals) + "\" y=\"" +
            Number(kEmptyHeightPx / 2, kCoordinateDecimals) + "\" font-family=\"" +
-           EscapeXml(options.font_family) + "\" font-size=\"" + Number(kNoteFontPx, 0) +
+           EscapeMarkup(options.font_family) + "\" font-size=\"" + Number(kNoteFontPx, 0) +
            "\" text-anchor=\"middle\" dominant-baseline=\"central\" fill=\"#666666\">" +
            "No blendshape weight above " + Number(options.threshold, kWeightDecimals) +
            "</text>\n</svg>\n";
@@ -153,11 +127,11 @@ std::string TagCloudSvg(std::span<const std::pair<std::string, double>> weights,
          "\" height=\"" + Number(height, d) + "\" viewBox=\"" + Number(min_x, d) + " " +
          Number(min_y, d) + " " + Number(width, d) + " " + Number(height, d) + "\">\n";
   svg += "<title>Semantic body tags</title>\n";
-  svg += "<g font-family=\"" + EscapeXml(options.font_family) +
+  svg += "<g font-family=\"" + EscapeMarkup(options.font_family) +
          "\" text-anchor=\"middle\" dominant-baseline=\"central\">\n";
   for (std::size_t i = 0; i < words.size(); ++i) {
     const TagBox& w = words[i];
-    const std::string name = EscapeXml(w.name);
+    const std::string name = EscapeMarkup(w.name);
     svg += "<text class=\"tag\" x=\"" + Number(w.center_x, d) + "\" y=\"" + Number(w.center_y, d) +
            "\" font-size=\"" + Number(w.font_px, d) + "\" fill=\"" + kPalette[i % kPalette.size()] +
            "\"><title>" + name + ": " + Number(w.weight, kWeightDecimals) + "</title>" + name +

@@ -26,13 +26,13 @@ int Count(const std::string& text, const std::string& what) {
 }
 
 // A small XML well-formedness check: the declaration, then properly nested elements with quoted
-// attributes, and every '&' in text or attributes one of the five predefined entities. Returns
+// attributes, and every '&' in text or attributes a predefined entity or &#39;. Returns
 // "" when well-formed, else what is wrong.
 std::string XmlProblem(const std::string& xml) {
   const std::string declaration = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>";
   if (xml.rfind(declaration, 0) != 0) return "no XML declaration";
   auto entity_ok = [&](std::size_t at) {
-    for (const char* e : {"&amp;", "&lt;", "&gt;", "&quot;", "&apos;"}) {
+    for (const char* e : {"&amp;", "&lt;", "&gt;", "&quot;", "&#39;"}) {
       if (xml.compare(at, std::string(e).size(), e) == 0) return true;
     }
     return false;
@@ -150,7 +150,7 @@ TEST(TagCloud, LayoutIsDeterministicAndIndependentOfInputOrder) {
 TEST(TagCloud, NamesAreXmlEscaped) {
   const Weights weights = {{"a<b&\"c'>", 0.5}};
   const std::string svg = TagCloudSvg(weights);
-  EXPECT_NE(svg.find(">a&lt;b&amp;&quot;c&apos;&gt;</text>"), std::string::npos) << svg;
+  EXPECT_NE(svg.find(">a&lt;b&amp;&quot;c&#39;&gt;</text>"), std::string::npos) << svg;
   EXPECT_EQ(svg.find("a<b"), std::string::npos);
   EXPECT_EQ(XmlProblem(svg), "");
 }

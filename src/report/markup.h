@@ -5,11 +5,9 @@
 #include <string>
 #include <string_view>
 
-namespace bodies {
+#include "core/markup.h"  // EscapeMarkup
 
-// `text` with &, <, >, " and ' replaced by character references: safe as element content and
-// as a quoted attribute value in HTML and SVG.
-std::string EscapeMarkup(std::string_view text);
+namespace bodies {
 
 // printf-style formatting into a std::string.
 [[gnu::format(printf, 1, 2)]] std::string Printf(const char* format, ...);
