@@ -27,6 +27,20 @@ double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// What describes one tracking pass of a fit (the rest accumulates over the passes): offline, the
+// last complete pass is kept this way when a later one is interrupted.
+void CopyPass(const FitResult& from, FitResult& to) {
+  to.frames = from.frames;
+  to.frames_used = from.frames_used;
+  to.frames_top_cut = from.frames_top_cut;
+  to.frames_unreadable = from.frames_unreadable;
+  to.preprocess_ms = from.preprocess_ms;
+  to.ik_ms = from.ik_ms;
+  to.correspondences_ms = from.correspondences_ms;
+  to.solve_ms = from.solve_ms;
+  to.track_ms = from.track_ms;
+}
+
 // Skeleton scaling: Gauss-Newton steps on the landmark distances, and the L2 pull towards the
 // mean shape (per squared metre of length error: 1e-3 lets a weight of 1 cost like 3 cm of
 // error, so a length the data does not determine stays near the mean). 12 lengths for 14-30
@@ -447,16 +461,8 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     if (result.interrupted) {
       if (pass > 0) {
         // The last complete pass (tracked with the shape before its solve, as a finished fit).
-        result.frames = std::move(completed.frames);
-        result.frames_used = completed.frames_used;
-        result.frames_top_cut = completed.frames_top_cut;
-        result.frames_unreadable = completed.frames_unreadable;
+        CopyPass(completed, result);
         read_errors = completed_read_errors;
-        result.preprocess_ms = completed.preprocess_ms;
-        result.ik_ms = completed.ik_ms;
-        result.correspondences_ms = completed.correspondences_ms;
-        result.solve_ms = completed.solve_ms;
-        result.track_ms = completed.track_ms;
       } else {
         if (done == result.frames_unreadable)
           ThrowInputError(reader.folder(),
@@ -469,16 +475,8 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     }
     result.passes = pass + 1;
     if (!offline) break;
-    completed.frames = result.frames;
-    completed.frames_used = result.frames_used;
-    completed.frames_top_cut = result.frames_top_cut;
-    completed.frames_unreadable = result.frames_unreadable;
+    CopyPass(result, completed);
     completed_read_errors = read_errors;
-    completed.preprocess_ms = result.preprocess_ms;
-    completed.ik_ms = result.ik_ms;
-    completed.correspondences_ms = result.correspondences_ms;
-    completed.solve_ms = result.solve_ms;
-    completed.track_ms = result.track_ms;
     const Clock::time_point modeling_start = Clock::now();
     const Eigen::VectorXd previous = shape;
     if (modeler.num_frames() > 0) shape = modeler.Solve();
