@@ -50,6 +50,11 @@ int LinesWith(const std::string& err, const std::string& text) {
   return lines;
 }
 
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
 // Per frame, the mean distance (cm) of result.json's joints from gt.json's.
 std::vector<double> JointErrorsCm(const fs::path& result, const fs::path& seq) {
   const nlohmann::json fitted = ReadJson(result / "result.json")["frames"];
@@ -117,23 +122,26 @@ TEST(Reliability, FitSurvivesACorruptFrameInTheMiddleAndAtTheStart) {
     EXPECT_NE(result["warnings"][0].get<std::string>().find("1 of 10 frames could not be read"),
               std::string::npos)
         << result["warnings"][0];
-    // Every other frame is tracked, as well as without the lost one: the mean joint error over
-    // them within 0.5 cm of the clean fit's.
+    // Every other frame is tracked, as well as without the lost one: the median joint error
+    // over them within 0.3 cm of the clean fit's. The median, because this turn has an odd
+    // frame of 3-6 cm with or without a lost frame (seeds 2, 4, 5), and which frame it is moves
+    // with the last bits of libm's results on another CPU (CI); the mean followed it.
     const std::vector<double> bad_cm = JointErrorsCm(out, copy);
     ASSERT_EQ(bad_cm.size(), 10u);
-    double clean_sum = 0, bad_sum = 0;
+    std::vector<double> clean_tracked, bad_tracked;
     for (std::size_t f = 0; f < 10; ++f) {
       if (f == static_cast<std::size_t>(bad)) continue;
       EXPECT_TRUE(result["frames"][f]["read_error"].is_null()) << f;
       EXPECT_GT(result["frames"][f]["explained"].get<double>(), 0.5) << f;
-      clean_sum += clean_cm[f];
-      bad_sum += bad_cm[f];
+      clean_tracked.push_back(clean_cm[f]);
+      bad_tracked.push_back(bad_cm[f]);
     }
-    EXPECT_LT(bad_sum / 9, clean_sum / 9 + 0.5) << "frame " << bad << " lost";
+    const double clean_median = Median(clean_tracked), bad_median = Median(bad_tracked);
+    EXPECT_LT(bad_median, clean_median + 0.3) << "frame " << bad << " lost";
     std::printf(
-        "[ numbers  ] frame %d corrupt: the 9 tracked frames' mean joint error %.2f cm (clean "
+        "[ numbers  ] frame %d corrupt: the 9 tracked frames' median joint error %.2f cm (clean "
         "fit %.2f cm); the lost frame's interpolated pose %.2f cm (tracked %.2f cm)\n",
-        bad, bad_sum / 9, clean_sum / 9, bad_cm[static_cast<std::size_t>(bad)],
+        bad, bad_median, clean_median, bad_cm[static_cast<std::size_t>(bad)],
         clean_cm[static_cast<std::size_t>(bad)]);
   }
 }
