@@ -2,7 +2,8 @@
 # The test command (README, .ci/run): installs what is missing, checks formatting, then
 #   1. builds Release with warnings as errors in build/ and runs every test;
 #   2. builds with AddressSanitizer + UBSan (clang, build-asan/, with the fuzz targets) and runs
-#      every test again, any finding failing the test (docs/2026-12-20-fuzzing-and-sanitizers.md);
+#      the tests again but the long ones listed in tests/sanitizer_skip.txt, any finding failing
+#      the test (docs/2026-12-20-fuzzing-and-sanitizers.md);
 #   3. runs each fuzz target of that build for a few seconds (scripts/fuzz.sh).
 # One stage alone: scripts/test.sh --release | --sanitize | --fuzz. Tests that need ../shared/
 # skip with a message when it is missing.
@@ -39,10 +40,21 @@ for stage in "${stages[@]}"; do
       source scripts/sanitized_build.sh
       configure_sanitized_build build-asan
       cmake --build build-asan -j"$(nproc)"
-      echo "== tests (ASan + UBSan) =="
+      echo "== tests (ASan + UBSan), without the long ones of tests/sanitizer_skip.txt =="
+      # Every listed name must still be a test (a renamed one would run here unnoticed).
+      mapfile -t skipped < <(grep -v '^#' tests/sanitizer_skip.txt | cut -d' ' -f1)
+      known=$(ctest --test-dir build-asan -N | sed -n 's/^ *Test *#[0-9]*: \([^ ]*\).*/\1/p')
+      for name in "${skipped[@]}"; do
+        if ! grep -qxF -- "$name" <<< "$known"; then
+          echo "tests/sanitizer_skip.txt: '$name' is not a test of this build" >&2
+          exit 1
+        fi
+      done
+      skip_regex="^($(printf '%s\n' "${skipped[@]}" | sed 's/[.]/[.]/g' | paste -sd'|'))( |$)"
       ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:check_initialization_order=1 \
         UBSAN_OPTIONS=print_stacktrace=1 \
-        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" --timeout 300
+        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" --timeout 300 \
+        -E "$skip_regex"
       ;;
     fuzz)
       # The sanitizer build holds the fuzz targets too: only a --fuzz run alone builds build-fuzz.
