@@ -102,8 +102,11 @@ class TemporarySequence {
 // Per-frame means of one tracking run.
 struct RunStats {
   int frames = 0;
-  int timed_frames = 0;                 // the frames after the first
-  TrackerSummary mean;                  // stage times and iterations, mean over the timed frames
+  int timed_frames = 0;  // the frames after the first
+  TrackerSummary mean;   // stage times and iterations, mean over the timed frames
+  // Per timed frame, each stage's time (ms): preprocess, IK, correspondences, solve, other,
+  // the whole frame (Stage order).
+  std::vector<double> stage_ms[6];
   double wall_s = 0;                    // the whole run, reading the frames included
   int recoveries = 0;                   // frames re-tracked from hypotheses after a failure
   std::vector<double> joint_errors_cm;  // every frame and joint (empty without ground truth)
@@ -130,6 +133,11 @@ RunStats Track(const BodyModel& model, const Eigen::VectorXd& shape, const std::
           stats.mean.solve_ms += s.solve_ms;
           stats.mean.total_ms += s.total_ms;
           iterations += s.iterations;
+          const double other =
+              s.total_ms - s.preprocess_ms - s.ik_ms - s.correspondences_ms - s.solve_ms;
+          const double times[6] = {s.preprocess_ms, s.ik_ms, s.correspondences_ms,
+                                   s.solve_ms,      other,   s.total_ms};
+          for (int k = 0; k < 6; ++k) stats.stage_ms[k].push_back(times[k]);
         }
         if (!gt) return;
         const nlohmann::json& joints = (*gt)["frames"][frame.index]["joints_camera"];
@@ -154,20 +162,24 @@ RunStats Track(const BodyModel& model, const Eigen::VectorXd& shape, const std::
 
 void PrintTable2(const RunStats& run, const TrackerOptions& options, int threads) {
   const TrackerSummary& m = run.mean;
-  const double other_ms =
-      m.total_ms - m.preprocess_ms - m.ik_ms - m.correspondences_ms - m.solve_ms;
-  std::printf("\nTable 2: mean per frame over %d frames (after the first), %s threads\n",
+  std::printf("\nTable 2: ms per frame over %d frames (after the first), %s threads\n",
               run.timed_frames, threads > 0 ? std::to_string(threads).c_str() : "all");
-  std::printf("%-44s %12s %10s %10s\n", "stage", "iterations", "ms", "paper ms");
-  std::printf("%-44s %12d %10.1f %10s\n", "preprocess (points, normals, mask, contour)", 1,
-              m.preprocess_ms, "24");
-  std::printf("%-44s %12d %10.1f %10s\n", "IK with the 3D features", 1, m.ik_ms, "1");
-  std::printf("%-44s %12d %10.1f %10s\n", "correspondences (point-to-plane + contour)",
-              options.outer_iterations, m.correspondences_ms, "3 + 26");
-  std::printf("%-44s %12d %10.1f %10s\n", "IK with all energies", options.outer_iterations,
-              m.solve_ms, "27");
-  std::printf("%-44s %12s %10.1f %10s\n", "other (recovery, book-keeping)", "-", other_ms, "-");
-  std::printf("%-44s %12s %10.1f %10s\n", "tracking per frame", "-", m.total_ms, "279");
+  std::printf("%-44s %10s %8s %8s %8s %8s %9s\n", "stage", "iterations", "mean", "p50", "p99",
+              "max", "paper ms");
+  const std::string outer = std::to_string(options.outer_iterations);
+  const char* rows[6][3] = {{"preprocess (points, normals, mask, contour)", "1", "24"},
+                            {"IK with the 3D features", "1", "1"},
+                            {"correspondences (point-to-plane + contour)", outer.c_str(), "3 + 26"},
+                            {"IK with all energies", outer.c_str(), "27"},
+                            {"other (recovery, book-keeping)", "-", "-"},
+                            {"tracking per frame", "-", "279"}};
+  for (int k = 0; k < 6; ++k) {
+    const std::vector<double>& t = run.stage_ms[k];
+    if (t.empty()) continue;
+    std::printf("%-44s %10s %8.1f %8.1f %8.1f %8.1f %9s\n", rows[k][0], rows[k][1], Mean(t),
+                Percentile(t, 50), Percentile(t, 99), *std::max_element(t.begin(), t.end()),
+                rows[k][2]);
+  }
   std::printf("frames re-tracked after a failure (in 'other'): %d of %d\n", run.recoveries,
               run.frames);
   std::printf("LM steps per frame (all solves): %d (paper: 24.1 IK + 3.5 x 10.4)\n", m.iterations);

@@ -280,6 +280,29 @@ TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
   }
   EXPECT_GT(result["fps"].get<double>(), 0.0);
   EXPECT_FALSE(result["frames"][0]["used_for_shape"].get<bool>());
+  // Each frame's times (ms): the stages within tracking, and reading, tracking and modelling
+  // within the whole frame; their distribution in timings_ms.frame.
+  std::vector<double> totals;
+  for (const auto& frame : result["frames"]) {
+    const auto& ms = frame["ms"];
+    const double tracking = ms["tracking"].get<double>();
+    EXPECT_GT(ms["read"].get<double>(), 0.0);
+    EXPECT_GT(ms["preprocess"].get<double>(), 0.0);
+    EXPECT_GT(ms["solve"].get<double>(), 0.0);
+    EXPECT_GE(ms["modeling"].get<double>(), 0.0);
+    EXPECT_LE(ms["preprocess"].get<double>() + ms["ik"].get<double>() +
+                  ms["correspondences"].get<double>() + ms["solve"].get<double>(),
+              tracking * (1 + 1e-9));
+    EXPECT_LE(ms["read"].get<double>() + tracking + ms["modeling"].get<double>(),
+              ms["total"].get<double>());
+    totals.push_back(ms["total"].get<double>());
+  }
+  const auto& distribution = result["timings_ms"]["frame"];
+  EXPECT_DOUBLE_EQ(distribution["max"].get<double>(),
+                   *std::max_element(totals.begin(), totals.end()));
+  EXPECT_GE(distribution["max"].get<double>(), distribution["p99"].get<double>());
+  EXPECT_GE(distribution["p99"].get<double>(), distribution["p50"].get<double>());
+  EXPECT_GE(distribution["p50"].get<double>(), *std::min_element(totals.begin(), totals.end()));
   const CliRun missing =
       RunBodies("fit /nonexistent/seq --out " + (dir / "r3").string() + " --track-only");
   EXPECT_EQ(missing.status, 2);

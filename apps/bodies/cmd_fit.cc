@@ -12,6 +12,7 @@
 // warning (io/frame_loss.h). SIGINT or SIGTERM (core/interrupt.h) stops the fit after the frame at
 // hand: the result of the frames done is written, marked "interrupted": true.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +37,7 @@
 #include "model/gltf_export.h"
 #include "model/mesh_export.h"
 #include "model/model_spec.h"
+#include "pipeline/evaluation.h"
 #include "pipeline/fit_quality.h"
 #include "pipeline/fit_session.h"
 #include "pipeline/texture_baker.h"
@@ -115,6 +117,19 @@ std::string JoinSentences(const std::vector<std::string>& sentences) {
   std::string text;
   for (const std::string& sentence : sentences) text += (text.empty() ? "" : "; ") + sentence;
   return text;
+}
+
+// The distribution of the frames' whole times (FitFrame::total_ms, the last pass): a live
+// session needs its worst frames, not only the mean.
+nlohmann::json FrameTimesJson(const std::vector<FitFrame>& frames) {
+  std::vector<double> ms;
+  ms.reserve(frames.size());
+  for (const FitFrame& frame : frames) ms.push_back(frame.total_ms);
+  if (ms.empty()) return nullptr;
+  return {{"mean", Mean(ms)},
+          {"p50", Percentile(ms, 50)},
+          {"p99", Percentile(ms, 99)},
+          {"max", *std::max_element(ms.begin(), ms.end())}};
 }
 
 nlohmann::json QualityJson(const FitQuality& quality) {
@@ -297,9 +312,17 @@ FitReport RunFit(const FitRequest& request) {
          {"termination", ToString(s.termination)},
          {"read_error",
           frame.read_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.read_error)},
-         {"landmarks_error", frame.landmarks_error.empty()
-                                 ? nlohmann::json(nullptr)
-                                 : nlohmann::json(frame.landmarks_error)}});
+         {"landmarks_error", frame.landmarks_error.empty() ? nlohmann::json(nullptr)
+                                                           : nlohmann::json(frame.landmarks_error)},
+         {"ms",
+          {{"total", frame.total_ms},
+           {"read", frame.read_ms},
+           {"preprocess", s.preprocess_ms},
+           {"ik", s.ik_ms},
+           {"correspondences", s.correspondences_ms},
+           {"solve", s.solve_ms},
+           {"tracking", s.total_ms},
+           {"modeling", frame.modeling_ms}}}});
   }
   nlohmann::json start_shape = nlohmann::json::object();
   for (int k = 0; k < model.num_shapes(); ++k)
@@ -332,7 +355,8 @@ FitReport RunFit(const FitRequest& request) {
         {"solve", fit.solve_ms},
         {"tracking", fit.track_ms},
         {"modeling", fit.modeling_ms},
-        {"total", 1000.0 * fit.seconds / fit.frames_processed}}},
+        {"total", 1000.0 * fit.seconds / fit.frames_processed},
+        {"frame", FrameTimesJson(fit.frames)}}},
       {"fps", fit.frames_processed / fit.seconds},
       {"options",
        {{"track_only", request.track_only},

@@ -368,12 +368,15 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         result.interrupted = true;
         break;
       }
+      const Clock::time_point frame_start = Clock::now();
       FitFrame& frame = result.frames[static_cast<std::size_t>(f)];
       frame.index = f;
       try {
         reader.ReadDepth(f, depth);
+        frame.read_ms = MillisecondsSince(frame_start);
       } catch (const InputError& e) {
         // A lost frame (io/frame_loss.h).
+        frame.read_ms = MillisecondsSince(frame_start);
         frame.read_error = e.what();
         read_errors.push_back(frame.read_error);
         if (TooManyUnreadableFrames(++result.frames_unreadable, count)) {
@@ -387,6 +390,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         frame.reason = "unreadable frame";  // its pose: FillLostFrames, after the pass
         ++result.frames_processed;
         if (options.on_frame) options.on_frame(pass, frame, tracker);
+        frame.total_ms = MillisecondsSince(frame_start);
         continue;
       }
       const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
@@ -446,7 +450,8 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         shape = modeler.Solve();
         tracker.SetShape(shape);
       }
-      modeling_ms += MillisecondsSince(modeling_start);
+      frame.modeling_ms = MillisecondsSince(modeling_start);
+      modeling_ms += frame.modeling_ms;
 
       const TrackerSummary& s = frame.summary;
       result.preprocess_ms += s.preprocess_ms;
@@ -456,6 +461,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       result.track_ms += s.total_ms;
       ++result.frames_processed;
       if (options.on_frame) options.on_frame(pass, frame, tracker);
+      frame.total_ms = MillisecondsSince(frame_start);
     }
     FillLostFrames(std::span<FitFrame>(result.frames.data(), static_cast<std::size_t>(done)));
     if (result.interrupted) {

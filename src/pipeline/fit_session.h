@@ -48,6 +48,10 @@ struct FitFrame {
   // The problem of the frame's landmarks entry, which ReadLandmarksFile skipped: the frame was
   // tracked without landmarks; "" otherwise.
   std::string landmarks_error;
+  // Wall time of the frame (ms; the last pass): reading and decoding its depth, modelling
+  // (AddFrame, and the online Solve), and the whole frame with FitSessionOptions::on_frame
+  // (texture and overlay work in `bodies fit`). Tracking's stages: summary's *_ms.
+  double read_ms = 0, modeling_ms = 0, total_ms = 0;
 };
 
 struct FitResult {
