@@ -4,7 +4,8 @@
 
 # Coverage feedback only where the parsers are: the tests of the same build then run the fits'
 # hot loops (skinning, solvers, rendering) without the per-comparison callbacks of
-# -fsanitize=fuzzer-no-link.
+# -fsanitize=fuzzer-no-link. clang refuses a precompiled header built without that flag, so
+# these sources parse their headers themselves.
 set(BODIES_FUZZ_COVERED
   core error.cc json_file.cc text_scan.cc camera.cc
   io bvh_reader.cc importers.cc landmarks_file.cc pcd.cc realdepth.cc sequence.cc skeleton_files.cc
@@ -15,7 +16,8 @@ foreach(item IN LISTS BODIES_FUZZ_COVERED)
   if(item MATCHES "\\.cc$")
     set_source_files_properties(${PROJECT_SOURCE_DIR}/src/${module}/${item}
                                 DIRECTORY ${PROJECT_SOURCE_DIR}/src/${module}
-                                PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+                                PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link
+                                           SKIP_PRECOMPILE_HEADERS ON)
   else()
     set(module ${item})
   endif()

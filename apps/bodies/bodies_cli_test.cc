@@ -24,7 +24,7 @@ namespace {
 using CliRun = bodies::testing::ProgramRun;
 
 CliRun RunBodies(const std::string& args) {
-  return bodies::testing::RunProgram(std::string(BODIES_EXE) + " " + args);
+  return bodies::testing::RunProgram(std::string(BODIES_EXE " ") + args);
 }
 
 // A folder for one test, under a root that mkdtemp made for this run (two runs on one machine

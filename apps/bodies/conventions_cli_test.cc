@@ -44,7 +44,7 @@ TEST(Conventions, ProgressOnATerminalUnlessQuiet) {
   const UniqueFolder folder;
   const std::string out_file = (folder / "stdout.txt").string();
   const ProgramRun loud =
-      RunOnTerminal(std::string(BODIES_EXE) + " " + SimulateArgs(folder), out_file);
+      RunOnTerminal(std::string(BODIES_EXE " ") + SimulateArgs(folder), out_file);
   ASSERT_EQ(loud.status, 0) << loud.out;
   EXPECT_NE(loud.out.find("simulate ["), std::string::npos) << loud.out;
   EXPECT_NE(loud.out.find("4/4"), std::string::npos) << loud.out;
@@ -53,7 +53,7 @@ TEST(Conventions, ProgressOnATerminalUnlessQuiet) {
   // --quiet before or after the command.
   for (const std::string& args :
        {"--quiet " + SimulateArgs(folder), SimulateArgs(folder) + " -q"}) {
-    const ProgramRun quiet = RunOnTerminal(std::string(BODIES_EXE) + " " + args, out_file);
+    const ProgramRun quiet = RunOnTerminal(std::string(BODIES_EXE " ") + args, out_file);
     ASSERT_EQ(quiet.status, 0) << quiet.out;
     EXPECT_EQ(quiet.out, "") << args;
     EXPECT_EQ(ReadText(out_file), "wrote " + (folder / "seq").string() + " (4 frames)\n");

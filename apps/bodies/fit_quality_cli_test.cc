@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using bodies::testing::ProgramRun;
 
 ProgramRun RunBodies(const std::string& args) {
-  return bodies::testing::RunProgram(std::string(BODIES_EXE) + " " + args);
+  return bodies::testing::RunProgram(std::string(BODIES_EXE " ") + args);
 }
 
 nlohmann::json ReadJson(const fs::path& path) {

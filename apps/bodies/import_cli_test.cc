@@ -27,7 +27,7 @@ using CliRun = bodies::testing::ProgramRun;
 
 // The built program with `args` (the folder is the caller's; stderr goes through RunProgram's).
 CliRun RunBodies(const std::string& args, const TempFolder& /*folder*/) {
-  return bodies::testing::RunProgram(std::string(BODIES_EXE) + " " + args);
+  return bodies::testing::RunProgram(std::string(BODIES_EXE " ") + args);
 }
 
 nlohmann::json ImportRecord(const std::string& sequence) {
