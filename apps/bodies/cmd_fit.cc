@@ -119,6 +119,21 @@ std::string JoinSentences(const std::vector<std::string>& sentences) {
   return text;
 }
 
+// Milliseconds by stage: the tracker's four, tracking as a whole, modelling, the total, and the
+// depth frame's read when known (< 0: left out).
+nlohmann::json StageTimesJson(double preprocess, double ik, double correspondences, double solve,
+                              double tracking, double modeling, double total, double read = -1) {
+  nlohmann::json times = {{"preprocess", preprocess},
+                          {"ik", ik},
+                          {"correspondences", correspondences},
+                          {"solve", solve},
+                          {"tracking", tracking},
+                          {"modeling", modeling},
+                          {"total", total}};
+  if (read >= 0) times["read"] = read;
+  return times;
+}
+
 // The distribution of the frames' whole times (FitFrame::total_ms, the last pass): a live
 // session needs its worst frames, not only the mean.
 nlohmann::json FrameTimesJson(const std::vector<FitFrame>& frames) {
@@ -314,19 +329,17 @@ FitReport RunFit(const FitRequest& request) {
           frame.read_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(frame.read_error)},
          {"landmarks_error", frame.landmarks_error.empty() ? nlohmann::json(nullptr)
                                                            : nlohmann::json(frame.landmarks_error)},
-         {"ms",
-          {{"total", frame.total_ms},
-           {"read", frame.read_ms},
-           {"preprocess", s.preprocess_ms},
-           {"ik", s.ik_ms},
-           {"correspondences", s.correspondences_ms},
-           {"solve", s.solve_ms},
-           {"tracking", s.total_ms},
-           {"modeling", frame.modeling_ms}}}});
+         {"ms", StageTimesJson(s.preprocess_ms, s.ik_ms, s.correspondences_ms, s.solve_ms,
+                               s.total_ms, frame.modeling_ms, frame.total_ms, frame.read_ms)}});
   }
   nlohmann::json start_shape = nlohmann::json::object();
   for (int k = 0; k < model.num_shapes(); ++k)
     if (fit.start_shape[k] != 0) start_shape[model.blendshape_names[k]] = fit.start_shape[k];
+  // Means per frame over the last pass, and the whole fit's wall time per frame processed.
+  nlohmann::json timings =
+      StageTimesJson(fit.preprocess_ms, fit.ik_ms, fit.correspondences_ms, fit.solve_ms,
+                     fit.track_ms, fit.modeling_ms, 1000.0 * fit.seconds / fit.frames_processed);
+  timings["frame"] = FrameTimesJson(fit.frames);
   nlohmann::json result = {
       {"format", "bodies-result/1"},
       {"interrupted", fit.interrupted},
@@ -348,15 +361,7 @@ FitReport RunFit(const FitRequest& request) {
       {"quality", QualityJson(quality)},
       {"passes", fit.passes},
       {"pass_changes", fit.pass_changes},
-      {"timings_ms",
-       {{"preprocess", fit.preprocess_ms},
-        {"ik", fit.ik_ms},
-        {"correspondences", fit.correspondences_ms},
-        {"solve", fit.solve_ms},
-        {"tracking", fit.track_ms},
-        {"modeling", fit.modeling_ms},
-        {"total", 1000.0 * fit.seconds / fit.frames_processed},
-        {"frame", FrameTimesJson(fit.frames)}}},
+      {"timings_ms", timings},
       {"fps", fit.frames_processed / fit.seconds},
       {"options",
        {{"track_only", request.track_only},
