@@ -901,6 +901,7 @@ Eigen::VectorXd Tracker::TrackFirstFrame(const Image<std::uint16_t>& depth, doub
 Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double depth_scale,
                                    const PinholeCamera& camera, const FeatureObservations* features,
                                    const std::string& source) {
+  const Clock::time_point call_start = Clock::now();
   Eigen::VectorXd pose;
   if (history_ == 0) {
     std::optional<Eigen::VectorXd> start =
@@ -910,6 +911,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       summary_ = TrackerSummary();
       summary_.person_found = false;
       summary_.failure_reason = "no person found";
+      summary_.total_ms = MillisecondsSince(call_start);
       return UprightPose(Eigen::Vector3d::UnitX());
     }
     pose = TrackFirstFrame(depth, depth_scale, camera, features, source, *start);
@@ -1065,6 +1067,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     recent_uncovered_fractions_[slot] = 1 - summary_.coverage;
     ++discrepancy_count_;
   }
+  summary_.total_ms = MillisecondsSince(call_start);
   return pose;
 }
 

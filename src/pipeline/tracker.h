@@ -286,6 +286,8 @@ struct TrackerSummary {
   double ik_ms = 0;
   double correspondences_ms = 0;  // render, association, normals, silhouette (all outer its.)
   double solve_ms = 0;            // LM of the outer iterations
+  // The whole call: of TrackNext, every attempt with the scoring and bookkeeping between them
+  // (the stages above are the kept attempt's); of TrackFrame, that one attempt.
   double total_ms = 0;
 };
 
