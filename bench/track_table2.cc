@@ -103,9 +103,9 @@ class TemporarySequence {
 struct RunStats {
   int frames = 0;
   int timed_frames = 0;  // the frames after the first
-  TrackerSummary mean;   // stage times and iterations, mean over the timed frames
+  TrackerSummary mean;   // total_ms and iterations, mean over the timed frames
   // Per timed frame, each stage's time (ms): preprocess, IK, correspondences, solve, other,
-  // the whole frame (Stage order).
+  // the whole frame (PrintTable2's rows).
   std::vector<double> stage_ms[6];
   double wall_s = 0;                    // the whole run, reading the frames included
   int recoveries = 0;                   // frames re-tracked from hypotheses after a failure
@@ -127,10 +127,6 @@ RunStats Track(const BodyModel& model, const Eigen::VectorXd& shape, const std::
         if (s.recovery_attempted) ++stats.recoveries;
         if (frame.index > 0) {
           ++stats.timed_frames;
-          stats.mean.preprocess_ms += s.preprocess_ms;
-          stats.mean.ik_ms += s.ik_ms;
-          stats.mean.correspondences_ms += s.correspondences_ms;
-          stats.mean.solve_ms += s.solve_ms;
           stats.mean.total_ms += s.total_ms;
           iterations += s.iterations;
           const double other =
@@ -151,10 +147,6 @@ RunStats Track(const BodyModel& model, const Eigen::VectorXd& shape, const std::
       prior);
   stats.wall_s = SecondsSince(start);
   const double n = std::max(1, stats.timed_frames);
-  stats.mean.preprocess_ms /= n;
-  stats.mean.ik_ms /= n;
-  stats.mean.correspondences_ms /= n;
-  stats.mean.solve_ms /= n;
   stats.mean.total_ms /= n;
   stats.mean.iterations = static_cast<int>(std::lround(iterations / n));
   return stats;

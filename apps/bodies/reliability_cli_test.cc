@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/bodies/cli_test_support.h"
+#include "pipeline/evaluation.h"
 
 namespace {
 
@@ -48,11 +49,6 @@ int LinesWith(const std::string& err, const std::string& text) {
     start = end + 1;
   }
   return lines;
-}
-
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
 }
 
 // Per frame, the mean distance (cm) of result.json's joints from gt.json's.
@@ -136,7 +132,8 @@ TEST(Reliability, FitSurvivesACorruptFrameInTheMiddleAndAtTheStart) {
       clean_tracked.push_back(clean_cm[f]);
       bad_tracked.push_back(bad_cm[f]);
     }
-    const double clean_median = Median(clean_tracked), bad_median = Median(bad_tracked);
+    const double clean_median = bodies::Percentile(clean_tracked, 50);
+    const double bad_median = bodies::Percentile(bad_tracked, 50);
     EXPECT_LT(bad_median, clean_median + 0.3) << "frame " << bad << " lost";
     std::printf(
         "[ numbers  ] frame %d corrupt: the 9 tracked frames' median joint error %.2f cm (clean "
