@@ -3,7 +3,8 @@
 # reproduces: the turn started facing away, a wall 0.3 m behind the person (behind the farthest
 # their arms reach), furniture beside them, a second person behind,
 # background removed by the sensor SDK, upper-body framing at 0.7-1.2 m, the T, A and Psi
-# scanning poses held while turning, and loose clothing; plus the plain turn for reference.
+# scanning poses held while turning, loose clothing, the subject walking out of view and back
+# (leave), a second person crossing in front (crossing); plus the plain turn for reference.
 # Each situation is one simulated sequence (seed 7), tracked by `bodies fit --track-only` (the
 # true shape held fixed) with and without landmarks; each row gives the mean and p95 3D joint
 # error (`bodies eval`) and the lost frames (a frame's mean joint error above 5 cm,
@@ -48,8 +49,13 @@ declare -A FLAGS=(
   [apose]="--motion apose"
   [psi]="--motion psi"
   [loose]="--clothing loose"
+  [leave]="--leave-view 20"
+  [crossing]="--crossing 30"
 )
-SITUATIONS=${SITUATIONS:-turn away wall furniture second_person no_background upper_body tpose apose psi loose}
+# Situations that need more frames than FRAMES: the walk out (2.5 m at 1.4 m/s), 1 s away and
+# back takes about 140 frames.
+declare -A MIN_FRAMES=([leave]=170 [crossing]=120)
+SITUATIONS=${SITUATIONS:-turn away wall furniture second_person no_background upper_body tpose apose psi loose leave crossing}
 
 ROWS="$WORK/rows.txt"
 : >"$ROWS"
@@ -57,9 +63,11 @@ for name in $SITUATIONS; do
   [ -n "${FLAGS[$name]+set}" ] || { echo "eval_situations: unknown situation '$name'" >&2; exit 2; }
   seq="$WORK/$name/seq"
   mkdir -p "$WORK/$name"
-  echo "== simulate $name (${FLAGS[$name]:-turn}, seed $SEED, $FRAMES frames)" >&2
+  frames=$FRAMES
+  [ -n "${MIN_FRAMES[$name]+set}" ] && [ "${MIN_FRAMES[$name]}" -gt "$frames" ] && frames=${MIN_FRAMES[$name]}
+  echo "== simulate $name (${FLAGS[$name]:-turn}, seed $SEED, $frames frames)" >&2
   # shellcheck disable=SC2086  # the flags are words
-  "$BODIES" simulate --out "$seq" --model "$MODEL" --seed "$SEED" --frames "$FRAMES" --no-rgb \
+  "$BODIES" simulate --out "$seq" --model "$MODEL" --seed "$SEED" --frames "$frames" --no-rgb \
     ${FLAGS[$name]} >&2
   for landmarks in yes no; do
     out="$WORK/$name/fit-landmarks-$landmarks"
@@ -79,15 +87,24 @@ for name in $SITUATIONS; do
     read -r frames _ lost _ < <(python3 scripts/frame_errors.py "$out/result.json" "$seq/gt/gt.json")
     python3 - "$out/eval.json" "$name" "$landmarks" "$frames" "$lost" >>"$ROWS" <<'PY'
 import json, sys
-joints = json.load(open(sys.argv[1]))["joints_cm"]
+evaluation = json.load(open(sys.argv[1]))
+joints = evaluation["joints_cm"]
 name, landmarks, frames, lost = sys.argv[2:6]
-print(f"{name:<14} {landmarks:<9} {frames:>6} {joints['mean']:>8.2f} {joints['p95']:>8.2f} {lost:>6}")
+row = f"{name:<14} {landmarks:<9} {frames:>6} {joints['mean']:>8.2f} {joints['p95']:>8.2f} {lost:>6}"
+presence = evaluation["sequences"][0].get("presence")
+if presence:
+    back = ",".join(str(n) if n >= 0 else "never" for n in presence["reacquire_frames"]) or "-"
+    row += (f"   absent {presence['absent_frames']}: {presence['absent_reported_lost']} reported"
+            f" lost, back after {back} frames")
+print(row)
 PY
   done
 done
 
 echo
 echo "3D joint error (cm) of bodies fit --track-only against gt, model $MODEL, seed $SEED"
-echo "(lost = frames whose mean joint error is above 5 cm)"
+echo "(lost = frames whose mean joint error is above 5 cm; leave and crossing: joint errors over"
+echo "the frames with the subject in view, absent = frames with less than a quarter of them in"
+echo "view, back after = frames from their return until one is tracked within 5 cm)"
 printf '%-14s %-9s %6s %8s %8s %6s\n' situation landmarks frames mean p95 lost
 cat "$ROWS"

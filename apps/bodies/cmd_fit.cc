@@ -316,6 +316,8 @@ FitReport RunFit(const FitRequest& request) {
          {"coverage", s.coverage},
          {"explained", s.explained},
          {"arm_found", s.arm_found},
+         {"tracked", s.tracked()},
+         {"reacquired", s.reacquired},
          {"used_for_shape", frame.used_for_shape},
          {"top_cut", frame.top_cut},
          {"border_cut", frame.border_cut},
@@ -357,6 +359,9 @@ FitReport RunFit(const FitRequest& request) {
       {"frames_used_for_shape", fit.frames_used},
       {"frames_top_cut", fit.frames_top_cut},
       {"frames_unreadable", fit.frames_unreadable},
+      // Frames whose pose is not the person's: nobody found, or tracking failed unrecovered.
+      {"frames_lost", std::count_if(fit.frames.begin(), fit.frames.end(),
+                                    [](const FitFrame& f) { return !f.summary.tracked(); })},
       {"warnings", fit.warnings},
       {"quality", QualityJson(quality)},
       {"passes", fit.passes},

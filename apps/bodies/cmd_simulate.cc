@@ -2,6 +2,7 @@
 //                 [--motion turn|walk|arms|tpose|apose|psi|bvh:FILE] [--noise kinect1|none]
 //                 [--no-rgb] [--no-landmarks] [--displacement N] [--subject-seed N]
 //                 [--wall-distance M] [--furniture N] [--second-person] [--remove-background]
+//                 [--leave-view FRAME] [--crossing FRAME]
 //                 [--framing full|upper] [--clothing none|loose]
 //
 // SIGINT or SIGTERM (core/interrupt.h) ends the sequence after the frame at hand: DIR is a valid
@@ -66,6 +67,17 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_flag("--second-person", args->sim.second_person,
                 "Another (seeded) person walking in place 1-2 m behind and to the side; gt and "
                 "landmarks stay the subject's");
+  cmd->add_option(
+      "--leave-view", args->sim.leave_at_frame,
+      "From this frame the subject walks sideways out of view (--walk-speed), stays out "
+      "1 s and walks back (gt frames[].subject_pixels; landmarks as a skeleton "
+      "tracker sees them)");
+  cmd->add_option("--walk-speed", args->sim.walk_speed_mps,
+                  "Walking speed of --leave-view and --crossing, m/s")
+      ->capture_default_str();
+  cmd->add_option("--crossing", args->sim.cross_at_frame,
+                  "From this frame another (seeded) person walks across 1.5 m in front of the "
+                  "subject, from beyond one edge of the image to beyond the other");
   cmd->add_flag("--remove-background", args->sim.remove_background,
                 "Zero every depth pixel not on the subject, as a sensor SDK's background removal");
   cmd->add_option("--framing", args->sim.framing,

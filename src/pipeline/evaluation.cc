@@ -177,6 +177,15 @@ nlohmann::json JointsJson(const JointErrorSummary& joints) {
           {"per_joint_mean", per_joint}};
 }
 
+nlohmann::json PresenceJson(const std::optional<PresenceEvaluation>& presence) {
+  if (!presence) return nullptr;
+  return {{"absent_frames", presence->absent_frames},
+          {"absent_reported_lost", presence->absent_reported_lost},
+          {"absent_used_for_shape", presence->absent_used_for_shape},
+          {"present_frames", presence->present_frames},
+          {"reacquire_frames", presence->reacquire_frames}};
+}
+
 void AppendJoints(std::string& out, const JointErrorSummary& joints, bool per_joint) {
   Appendf(out, "  joint error (cm): mean %.2f  p95 %.2f  max %.2f  over %d samples\n",
           joints.mean_cm, joints.p95_cm, joints.max_cm, joints.samples);
@@ -285,6 +294,22 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
   }
   out.frames = static_cast<int>(result_frames.size());
 
+  // --- presence (leaving / crossing): which frames show the subject ---
+  std::vector<double> visible;  // per result frame; empty when gt has no subject_visible
+  if (gt_frames[0].contains("subject_visible")) {
+    out.presence.emplace();
+    for (std::size_t f = 0; f < result_frames.size(); ++f) {
+      const std::string where = "frames[" + std::to_string(f) + "].subject_visible";
+      visible.push_back(
+          FiniteNumber(Member(gt_frames[f], "subject_visible", gt_file, where), gt_file, where));
+    }
+  }
+  const auto present = [&](std::size_t f) {
+    return visible.empty() || visible[f] >= PresenceEvaluation::kPresentShare;
+  };
+  std::vector<double> frame_errors_cm(result_frames.size(), 0.0);
+  int frames_scored = 0;
+
   // --- joints ---
   std::vector<std::string> joint_names;
   std::vector<double> joint_sums_cm;
@@ -323,15 +348,51 @@ SequenceEvaluation EvaluateSequence(const nlohmann::json& result, const std::str
       const Point3 t = ReadPoint(gt_joints[name], gt_file, joint_where);
       const Point3 r = ReadPoint(result_joints[name], result_file, joint_where);
       const double error_cm = kCmPerM * std::hypot(r.x - t.x, r.y - t.y, r.z - t.z);
+      frame_errors_cm[f] += error_cm / static_cast<double>(joint_names.size());
+      if (!present(f)) continue;  // a joint out of view or hidden has no error to score
       out.joint_errors_cm.push_back(error_cm);
       joint_sums_cm[j] += error_cm;
     }
+    frames_scored += present(f);
   }
   std::vector<JointError> per_joint;
   for (std::size_t j = 0; j < joint_names.size(); ++j) {
-    per_joint.push_back({joint_names[j], joint_sums_cm[j] / std::max(out.frames, 1)});
+    per_joint.push_back({joint_names[j], joint_sums_cm[j] / std::max(frames_scored, 1)});
   }
   out.joints = Summarize(out.joint_errors_cm, std::move(per_joint));
+  if (out.presence) {
+    PresenceEvaluation& p = *out.presence;
+    const auto flag = [&](std::size_t f, const char* key) {
+      const nlohmann::json& frame = result_frames[f];
+      if (!frame.contains(key) || !frame[key].is_boolean()) {
+        ThrowInputError(result_file, "frames[" + std::to_string(f) + "]." + key +
+                                         " is missing or not a boolean (a fit before it existed?)");
+      }
+      return frame[key].get<bool>();
+    };
+    bool absent_before = false;
+    for (std::size_t f = 0; f < result_frames.size(); ++f) {
+      if (visible[f] < PresenceEvaluation::kAbsentShare) {
+        ++p.absent_frames;
+        p.absent_reported_lost += !flag(f, "tracked");
+        p.absent_used_for_shape += flag(f, "used_for_shape");
+        absent_before = true;
+      } else if (present(f)) {
+        ++p.present_frames;
+        if (absent_before) {
+          absent_before = false;
+          int delay = -1;
+          for (std::size_t g = f; g < result_frames.size(); ++g) {
+            if (flag(g, "tracked") && frame_errors_cm[g] <= PresenceEvaluation::kTrackedCm) {
+              delay = static_cast<int>(g - f);
+              break;
+            }
+          }
+          p.reacquire_frames.push_back(delay);
+        }
+      }
+    }
+  }
 
   // --- measurements (absent from --track-only results) ---
   if (result.contains("measurements_cm") && !result["measurements_cm"].is_null()) {
@@ -518,7 +579,8 @@ nlohmann::json EvaluationToJson(const Evaluation& evaluation) {
                          {"frames", s.frames},
                          {"cross_model", s.cross_model},
                          {"measurements_cm", measurements},
-                         {"joints_cm", JointsJson(s.joints)}});
+                         {"joints_cm", JointsJson(s.joints)},
+                         {"presence", PresenceJson(s.presence)}});
   }
   nlohmann::json accuracy = nlohmann::json::object();
   for (const MeasurementAccuracy& a : evaluation.accuracy) {
@@ -580,6 +642,20 @@ std::string EvaluationTable(const Evaluation& evaluation) {
       }
     }
     AppendJoints(out, s.joints, /*per_joint=*/true);
+    if (s.presence) {
+      const PresenceEvaluation& p = *s.presence;
+      Appendf(out,
+              "  presence: %d frames without the subject, %d of them reported lost, %d used for "
+              "the shape; joint errors over the %d frames in view; back after:",
+              p.absent_frames, p.absent_reported_lost, p.absent_used_for_shape, p.present_frames);
+      for (const int frames : p.reacquire_frames) {
+        if (frames < 0)
+          Appendf(out, " never");
+        else
+          Appendf(out, " %d frames", frames);
+      }
+      Appendf(out, "%s\n", p.reacquire_frames.empty() ? " (no return)" : "");
+    }
   }
   if (count > 1) {
     Appendf(out, "All %d sequences:\n", count);

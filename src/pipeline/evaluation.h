@@ -90,6 +90,23 @@ struct JointErrorSummary {
   std::vector<JointError> per_joint;  // mean over frames, in gt.json's joint order
 };
 
+// A sequence in which the subject leaves the view or is hidden by someone passing (gt frames[]
+// carry subject_visible, the share of their body in view and not hidden; sim/simulator.h):
+// whether the frames without them were reported lost and kept out of the shape, and how soon
+// tracking came back once they were in view again.
+struct PresenceEvaluation {
+  static constexpr double kAbsentShare = 0.25;   // below: the frame is without the subject
+  static constexpr double kPresentShare = 0.95;  // at least: the subject is in view
+  static constexpr double kTrackedCm = 5.0;      // a frame's mean joint error, tracked again
+  int absent_frames = 0;
+  int absent_reported_lost = 0;   // of those, result frames with "tracked": false
+  int absent_used_for_shape = 0;  // of those, result frames with "used_for_shape": true
+  int present_frames = 0;         // the joint errors are over these frames alone
+  // Per return (the first frame in view after absent ones): frames until one is tracked with
+  // a mean joint error within kTrackedCm; -1 when none was before the sequence ended.
+  std::vector<int> reacquire_frames;
+};
+
 struct SequenceEvaluation {
   std::string result_file;  // the result.json read
   std::string gt_file;      // the gt/gt.json read
@@ -99,7 +116,8 @@ struct SequenceEvaluation {
   // Empty when the result has no "measurements_cm" (a --track-only fit): joints only.
   std::vector<MeasurementError> measurements;
   JointErrorSummary joints;
-  std::vector<double> joint_errors_cm;  // every sample, frame-major, for pooled statistics
+  std::vector<double> joint_errors_cm;         // every sample, frame-major, for pooled statistics
+  std::optional<PresenceEvaluation> presence;  // leaving / crossing sequences only
 };
 
 // Compares one parsed result.json with the parsed gt.json of its sequence; the file names are for

@@ -71,6 +71,8 @@ void TrackerOptions::Check() const {
   require(surface_to_centre_depth_m >= 0, "surface_to_centre_depth_m must be >= 0");
   require(prediction_gain >= 0 && prediction_gain <= 1, "prediction_gain must be in [0, 1]");
   require(hidden_arm_max_matches >= 0, "hidden_arm_max_matches must be >= 0");
+  require(lost_after_frames >= 0 && reacquire_near_frames >= 0 && reacquire_radius_m > 0,
+          "lost_after_frames and reacquire_near_frames must be >= 0, reacquire_radius_m > 0");
   require(std::isfinite(hidden_arm_smoothness_scale) && hidden_arm_smoothness_scale >= 1,
           "hidden_arm_smoothness_scale must be >= 1");
   require(std::isfinite(hidden_arm_feature_weight) && hidden_arm_feature_weight >= 0,
@@ -904,6 +906,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
   const Clock::time_point call_start = Clock::now();
   Eigen::VectorXd pose;
   if (history_ == 0) {
+    if (lost_) ++lost_frames_;
     std::optional<Eigen::VectorXd> start =
         StartPose(depth, depth_scale, camera, features, source, options_.start_on_floor);
     if (!start) {
@@ -914,12 +917,31 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
       summary_.total_ms = MillisecondsSince(call_start);
       return UprightPose(Eigen::Vector3d::UnitX());
     }
-    pose = TrackFirstFrame(depth, depth_scale, camera, features, source, *start);
+    const bool reacquiring = lost_;
+    // Found again where they were hidden a moment ago (MayBeLostPerson's gate): they still stand
+    // and face about as they did, which says more than the depth's front/back ambiguity.
+    const bool resume = reacquiring && has_last_centre_ &&
+                        lost_frames_ <= options_.reacquire_near_frames &&
+                        last_pose_.size() == start->size();
+    lost_ = false;
+    if (resume) {
+      const int torso = std::max(model_.FindLandmark("torso"), 0);
+      skinner_.SetPose(*start);
+      skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
+      Eigen::VectorXd resumed = last_pose_;
+      resumed.head<3>() += landmarks_.segment<3>(3 * torso) - last_centre_;
+      *start = resumed;
+    }
+    // Resumed, the frame is tracked as the next of the sequence (the features' labels checked
+    // against the resumed pose, Eq. 8 towards it); else as a first frame.
+    pose = resume ? TrackFrame(depth, depth_scale, camera, features, *start,
+                               /*with_smoothness=*/true, source)
+                  : TrackFirstFrame(depth, depth_scale, camera, features, source, *start);
     // The soles on the floor are the better start for a person standing still, not always for
     // one in mid-stride: the start from the blob's centroid alone is tracked too, and the better
     // by depth discrepancy kept (in first_frame_attempt_: TrackFirstFrame's own choices use
     // best_attempt_).
-    if (options_.start_on_floor && floor_.found() && !features) {
+    if (options_.start_on_floor && floor_.found() && !features && !resume) {
       KeepTheBetter(first_frame_attempt_, pose, [&] {
         return TrackFirstFrame(
             depth, depth_scale, camera, features, source,
@@ -932,7 +954,8 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     // faces the camera: skeleton trackers start on a user who faces them, and on MSR Action3D
     // (facing, labels right) the turned start with swapped labels won on depth and put the
     // joints 13.7 cm off against 2.9.
-    if (options_.start_facing_away && !features) {
+    // Found again after a loss, the person may face any way, landmarks or not.
+    if (options_.start_facing_away && (!features || reacquiring) && !resume) {
       const Eigen::Vector3d up = floor_.found() ? floor_.normal_in_camera.cast<double>().eval()
                                                 : Eigen::Vector3d(0, -1, 0);
       const Eigen::VectorXd turned = TurnedPose(*start, up, std::numbers::pi);
@@ -949,6 +972,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     SaveAttempt(best_attempt_);
     TryArmHypotheses(depth, depth_scale, camera, features, source, pose, best_summary, extra_ms);
     KeepAttempt(best_attempt_, best_summary, frame_ms + extra_ms, pose);
+    summary_.reacquired = reacquiring;
   } else {
     MarkBonesOutOfView(camera, previous_);
     Eigen::VectorXd predicted = previous_;
@@ -982,7 +1006,13 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
         yaws.push_back(std::abs(yaw));
       }
     }
-    if (features) {
+    // The features' pose, when they place the torso (a skeleton tracker that lost the user
+    // reports no joints).
+    const int torso = model_.FindLandmark("torso");
+    const bool features_start = features && torso >= 0 &&
+                                features->positions_in_camera[torso].has_value() &&
+                                features->confidence[torso] > 0;
+    if (features_start) {
       starts.push_back(InitialPose(depth, depth_scale, camera, features, source));
       yaws.push_back(0);
       starts.push_back(
@@ -997,7 +1027,7 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     skinner_.SetPose(pose);
     AddCandidate(pose, RecoveryMotionPenalty());  // the failed pose
     for (std::size_t h = 0; h < starts.size(); ++h) {
-      const bool mirrored = features && h + 1 == starts.size();
+      const bool mirrored = features_start && h + 1 == starts.size();
       Eigen::VectorXd candidate =
           TrackFrame(depth, depth_scale, camera, mirrored ? &mirrored_features_ : features,
                      starts[h], /*with_smoothness=*/false, source);
@@ -1061,14 +1091,59 @@ Eigen::VectorXd Tracker::TrackNext(const Image<std::uint16_t>& depth, double dep
     recent_uncovered_fractions_.assign(recent_discrepancies_.size(), 0.0);
   const bool unrecovered = summary_.recovery_attempted && !summary_.recovered;
   unrecovered_run_ = unrecovered ? unrecovered_run_ + 1 : 0;
+  if (!unrecovered) {
+    const int torso = model_.FindLandmark("torso");
+    if (torso >= 0) {
+      skinner_.SetPose(pose);
+      skinner_.LandmarkJacobians(landmarks_, nullptr, nullptr);
+      last_centre_ = landmarks_.segment<3>(3 * torso);
+      last_pose_ = pose;
+      // A person last seen at the image's left or right edge walked out: they may come back
+      // anywhere (MayBeLostPerson).
+      has_last_centre_ = !MaskAtSideEdge();
+    }
+  }
+  const bool reacquired = summary_.reacquired;
+  // Only failed frames whose data is not where the model is count towards losing the person (a
+  // discrepancy that jumped with the overlap intact is a tracking failure, not an absence), and
+  // only a tracked frame starts the count again.
+  failed_run_ = !unrecovered ? 0 : failed_run_ + (summary_.overlap < options_.min_overlap);
+  if (options_.lost_after_frames > 0 && failed_run_ >= options_.lost_after_frames) {
+    failed_run_ = 0;
+    // The person is gone: the next frames search for them (MayBeLostPerson).
+    lost_ = true;
+    lost_frames_ = 0;
+    history_ = 0;
+  }
   if (!unrecovered || unrecovered_run_ > options_.max_unrecovered_frames) {
     const auto slot = static_cast<std::size_t>(discrepancy_count_ % options_.discrepancy_window);
     recent_discrepancies_[slot] = summary_.discrepancy_m;
     recent_uncovered_fractions_[slot] = 1 - summary_.coverage;
     ++discrepancy_count_;
   }
+  summary_.reacquired = reacquired;
   summary_.total_ms = MillisecondsSince(call_start);
   return pose;
+}
+
+bool Tracker::MaskAtSideEdge() const {
+  const int margin = std::max(options_.border_margin_px, 1);
+  for (int y = 0; y < mask_.height(); ++y) {
+    const std::uint8_t* row = mask_.row(y);
+    for (int x = 0; x < margin && x < mask_.width(); ++x)
+      if (row[x] || row[mask_.width() - 1 - x]) return true;
+  }
+  return false;
+}
+
+bool Tracker::MayBeLostPerson(const PersonBlob& blob) const {
+  if (!lost_ || !has_last_centre_ || lost_frames_ > options_.reacquire_near_frames) return true;
+  const Eigen::Vector3d up =
+      floor_.found() ? floor_.normal_in_camera.cast<double>().eval() : Eigen::Vector3d(0, -1, 0);
+  Eigen::Vector3d centre = blob.centroid_in_camera;
+  centre += options_.surface_to_centre_depth_m * centre.normalized();
+  const Eigen::Vector3d offset = centre - last_centre_;
+  return (offset - offset.dot(up) * up).norm() <= options_.reacquire_radius_m;
 }
 
 void Tracker::MarkBonesOutOfView(const PinholeCamera& camera, const Eigen::VectorXd& pose) {

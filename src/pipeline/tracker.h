@@ -210,6 +210,18 @@ struct TrackerOptions {
   // follow the data again (a lasting change of the scene is not a failure). 0 = every frame
   // enters.
   int max_unrecovered_frames = 30;
+  // Losing the person (they walked out of view, or someone passing in front hides them): after
+  // lost_after_frames frames that failed with the overlap below min_overlap, unrecovered and with
+  // no tracked frame between them, the tracker forgets
+  // the pose and looks for the person afresh in each following frame (the features' start, or
+  // the seedless search), which reports the frame lost (person_found false) until it finds them.
+  // For the first reacquire_near_frames frames of the search, only a region within
+  // reacquire_radius_m (along the floor) of where the person was last tracked is taken, unless
+  // they were last seen at the image's side edge (they walked out): whoever hid them by passing
+  // in front is not them. lost_after_frames 0 = never lost.
+  int lost_after_frames = 5;
+  int reacquire_near_frames = 30;
+  double reacquire_radius_m = 0.6;
   // Every this many frames without a failure, while more than min_uncovered_fraction of the
   // person mask is uncovered, the arm hypotheses are tried as well (an arm drifting off slowly,
   // or hidden for a while and seen again, never makes the uncovered fraction jump). 0 = only on
@@ -279,6 +291,10 @@ struct TrackerSummary {
   std::string failure_reason;
   // A periodic arm check (TrackerOptions::arm_check_interval) found a lost arm this frame.
   bool arm_found = false;
+  // The person was lost (lost_after_frames) and this frame found them again.
+  bool reacquired = false;
+  // The frame's pose is the person's: they were found, and the frame was tracked or recovered.
+  bool tracked() const { return person_found && !(recovery_attempted && !recovered); }
   int surface_correspondences = 0;  // of the last outer iteration
   int contour_correspondences = 0;
   // Per-stage wall time (ms).
@@ -349,6 +365,10 @@ class Tracker {
                             const std::string& source = "depth image");
   void StartSequence() {
     history_ = 0;
+    lost_ = false;
+    lost_frames_ = 0;
+    failed_run_ = 0;
+    has_last_centre_ = false;
     discrepancy_count_ = 0;
     unrecovered_run_ = 0;
     frames_since_arm_check_ = 0;
@@ -557,6 +577,18 @@ class Tracker {
   std::vector<double> recent_uncovered_fractions_;
   double recent_uncovered_ = 0;
   int unrecovered_run_ = 0;  // failed frames in a row that no hypothesis recovered
+  // lost_after_frames: the person is lost; frames searched since; where they were last tracked
+  // (the torso landmark, camera frame).
+  bool lost_ = false;
+  int lost_frames_ = 0;
+  int failed_run_ = 0;  // unrecovered_run_ since the person was last found
+  bool has_last_centre_ = false;
+  Eigen::Vector3d last_centre_ = Eigen::Vector3d::Zero();
+  Eigen::VectorXd last_pose_;  // the pose at last_centre_
+  // Whether a region's centroid may be the lost person (reacquire_near_frames).
+  bool MayBeLostPerson(const PersonBlob& blob) const;
+  // Whether the person mask reaches the image's left or right edge (border_margin_px).
+  bool MaskAtSideEdge() const;
   // The recovery's arm hypotheses of one side (ArmHypotheses), and arm_bones_ (upper arm,
   // forearm) per side, -1 when the model lacks them.
   void ArmHypotheses(const Eigen::VectorXd& pose, int side);

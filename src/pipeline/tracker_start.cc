@@ -169,7 +169,7 @@ Tracker::PersonStart Tracker::SearchPerson() {
     if (static_cast<int>(scored.size()) >= options_.search.max_candidates) break;
     const PersonBlob& blob = blobs_[b];
     if (blob.height_extent() > options_.search.max_extent_m ||
-        blob.lateral_extent() > options_.search.max_extent_m)
+        blob.lateral_extent() > options_.search.max_extent_m || !MayBeLostPerson(blob))
       continue;
     Scored s;
     s.blob = b;

@@ -205,7 +205,8 @@ void SceneOptions::Check() const {
   const bool ok = wall_distance_m > 0 && wall_height_m > 0 && half_width_m > 0 &&
                   floor_front_m > 0 && clutter_count >= 0 && clutter_min_size_m > 0 &&
                   clutter_max_size_m >= clutter_min_size_m && keep_out_radius_m >= 0 &&
-                  corridor_half_width_m >= 0 && clutter_half_width_m > 0 && cylinder_segments >= 3;
+                  corridor_half_width_m >= 0 && clutter_half_width_m > 0 &&
+                  cylinder_segments >= 3 && path_half_depth_m >= 0;
   if (!ok) ThrowInputError("scene options", "sizes must be positive, with min <= max clutter size");
   if (furniture_count < 0)
     ThrowInputError("--furniture",
@@ -270,7 +271,10 @@ Scene MakeScene(const SceneOptions& options, std::uint64_t seed) {
       const bool near_person = std::hypot(x, z) < options.keep_out_radius_m + radius;
       const bool in_corridor =
           z + radius > 0 && std::abs(x) < options.corridor_half_width_m + radius;
-      if (near_person || in_corridor || Overlaps(placed, x, z, radius)) continue;
+      const bool on_path = std::any_of(
+          options.path_z_m.begin(), options.path_z_m.end(),
+          [&](double path_z) { return std::abs(z - path_z) < options.path_half_depth_m + radius; });
+      if (near_person || in_corridor || on_path || Overlaps(placed, x, z, radius)) continue;
       placed.push_back({x, z, radius});
       SceneObject object =
           is_box ? MakeBox({x, 0, z}, size, yaw)

@@ -54,6 +54,10 @@ struct SceneOptions {
   // Clutter stands within |x| <= clutter_half_width_m (inside the field of view at ~2.5 m).
   double clutter_half_width_m = 2.0;
   int cylinder_segments = 24;
+  // Strips along X (at these z, |z - path| < path_half_depth_m) kept clear of clutter: where a
+  // person walks across the room (SimulatorOptions' leaving and crossing).
+  std::vector<double> path_z_m;
+  double path_half_depth_m = 0.5;
   // Furniture beside the person, as in real recordings (DESIGN.md "Real recordings"): chairs
   // (seat, back, four legs) alternating with tables or boxes, each on the floor to the person's
   // left or right (seeded) with its nearest point furniture_min_gap_m..furniture_max_gap_m

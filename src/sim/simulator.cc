@@ -45,7 +45,9 @@ enum Stream : std::uint64_t {
   kNoiseStream,  // per frame f: kNoiseStream + 16 f
   // Later streams stay off kNoiseStream + 16 f (5 mod 16).
   kSecondPersonStream,
-  kClothingStream
+  kClothingStream,
+  kLeaveStream,
+  kCrossingStream
 };
 
 std::uint64_t SubjectSeed(const SimulatorOptions& options) {
@@ -124,6 +126,123 @@ SecondPerson MakeSecondPerson(const BodyModel& model, const SimulatorOptions& op
   return person;
 }
 
+// Half the image's width at `depth_m` from the camera (its wider side of the principal point).
+double HalfViewWidth(const PinholeCamera& camera, double depth_m) {
+  return std::max(camera.cx, camera.width - 1 - camera.cx) / camera.fx * depth_m;
+}
+
+// The subject's sideways offset (world X) at each frame of SimulatorOptions' leaving: out to
+// `side` * out_m at walk_speed_mps, away_s there, and back.
+std::vector<double> LeaveOffsets(const SimulatorOptions& o, int frames, double out_m, double side) {
+  std::vector<double> x(static_cast<std::size_t>(frames), 0.0);
+  if (o.leave_at_frame < 0) return x;
+  const double step = o.walk_speed_mps / o.fps;
+  const int walk = static_cast<int>(std::ceil(out_m / step));
+  const int away = static_cast<int>(std::lround(o.away_s * o.fps));
+  for (int f = o.leave_at_frame; f < frames; ++f) {
+    const int t = f - o.leave_at_frame;
+    const double d = t <= walk          ? std::min(out_m, t * step)
+                     : t <= walk + away ? out_m
+                                        : std::max(0.0, out_m - (t - walk - away) * step);
+    x[static_cast<std::size_t>(f)] = side * d;
+  }
+  return x;
+}
+
+// SimulatorOptions' crossing person: who, and their walk across the view.
+struct Crosser {
+  Subject subject;
+  Motion motion;
+  double sole_y = 0, height_m = 0;
+  double far_x_m = 0;    // they start at -direction * far_x_m and end at +direction * far_x_m
+  double direction = 1;  // +1: walking towards +X
+  double step_m = 0;     // per frame
+  int start_frame = 0;
+
+  Eigen::Isometry3d WorldFromModel(int f, double front_m) const {
+    const double walked = std::clamp((f - start_frame) * step_m, 0.0, 2 * far_x_m);
+    const double x = direction * (walked - far_x_m);
+    // The model faces +Z; a quarter turn about +Y faces +X.
+    return Eigen::Translation3d(x, -sole_y, front_m) *
+           Eigen::AngleAxisd(direction * std::numbers::pi / 2, Eigen::Vector3d::UnitY());
+  }
+};
+
+Crosser MakeCrosser(const BodyModel& model, const SimulatorOptions& options, int frames,
+                    double far_x_m) {
+  Crosser person;
+  const std::uint64_t seed = SubSeed(options.seed, kCrossingStream);
+  SubjectOptions subject_options = options.subject;
+  subject_options.kind = "random";
+  subject_options.bumps = 0;
+  person.subject = MakeSubject(model, subject_options, seed);
+  person.motion = MakeWalkMotion(model, frames, options.fps, options.motion_options);
+  std::mt19937_64 rng(seed);
+  person.direction = Draw(rng, 0, 1) < 0.5 ? -1.0 : 1.0;
+  person.far_x_m = far_x_m;
+  person.step_m = options.walk_speed_mps / options.fps;
+  person.start_frame = options.cross_at_frame;
+  const Eigen::VectorXd rest = model.RestVertices(person.subject.shape);
+  double top_y = -INFINITY;
+  person.sole_y = INFINITY;
+  for (int i = 0; i < model.num_vertices(); ++i) {
+    person.sole_y = std::min(person.sole_y, rest[3 * i + 1]);
+    top_y = std::max(top_y, rest[3 * i + 1]);
+  }
+  person.height_m = top_y - person.sole_y;
+  return person;
+}
+
+// What a skeleton tracker reports of the subject (SimulatorOptions::landmark_occlusion_m): a
+// joint outside the image or hidden behind another object is missing; too few left, none.
+void DropUnseenLandmarks(const SimulatorOptions& options, const RenderBuffers& ideal,
+                         std::span<const Eigen::Vector3d> joints_in_camera, LandmarksFrame& frame) {
+  std::size_t seen = 0;
+  for (std::size_t j = 0; j < joints_in_camera.size(); ++j) {
+    const Eigen::Vector3d& p = joints_in_camera[j];
+    bool visible = p.z() > 0;
+    if (visible) {
+      const Eigen::Vector2d pixel = options.camera.Project(p);
+      const int x = static_cast<int>(std::lround(pixel.x()));
+      const int y = static_cast<int>(std::lround(pixel.y()));
+      visible = x >= 0 && y >= 0 && x < options.camera.width && y < options.camera.height;
+      if (visible && ideal.object_id(x, y) > 0 && ideal.depth_m(x, y) > 0)
+        visible = ideal.depth_m(x, y) > p.z() - options.landmark_occlusion_m;
+    }
+    if (!visible) {
+      frame.positions[j].reset();
+      frame.confidence[j] = 0;
+    }
+    seen += frame.positions[j].has_value();
+  }
+  if (static_cast<double>(seen) < options.min_landmarks_seen_fraction * joints_in_camera.size()) {
+    for (std::size_t j = 0; j < frame.positions.size(); ++j) {
+      frame.positions[j].reset();
+      frame.confidence[j] = 0;
+    }
+  }
+}
+
+// The share of the subject's vertices that project into the image and are not behind another
+// object (landmark_occlusion_m): how much of them is in view, whichever way they face.
+double VisibleShare(const SimulatorOptions& options, const RenderBuffers& ideal,
+                    const Eigen::Isometry3d& camera_from_model, const Eigen::VectorXd& vertices) {
+  const Eigen::Index count = vertices.size() / 3;
+  Eigen::Index visible = 0;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const Eigen::Vector3d p = camera_from_model * Eigen::Vector3d(vertices.segment<3>(3 * i));
+    if (!(p.z() > 0)) continue;
+    const Eigen::Vector2d pixel = options.camera.Project(p);
+    const int x = static_cast<int>(std::lround(pixel.x()));
+    const int y = static_cast<int>(std::lround(pixel.y()));
+    if (x < 0 || y < 0 || x >= options.camera.width || y >= options.camera.height) continue;
+    const bool hidden = ideal.object_id(x, y) > 0 && ideal.depth_m(x, y) > 0 &&
+                        ideal.depth_m(x, y) < p.z() - options.landmark_occlusion_m;
+    visible += !hidden;
+  }
+  return count > 0 ? static_cast<double>(visible) / static_cast<double>(count) : 0.0;
+}
+
 // The sensor SDK's background removal (SimulatorOptions::remove_background).
 void RemoveBackground(const RenderBuffers& ideal, double depth_scale, double tolerance_m,
                       Image<std::uint16_t>& depth) {
@@ -196,6 +315,21 @@ void SimulatorOptions::Check() const {
                         Metres(second_person_min_behind_m + second_person_wall_clearance_m) +
                         " behind the subject (--wall-distance)");
   }
+  if (!(walk_speed_mps > 0 && away_s >= 0 && leave_margin_m >= 0 && landmark_occlusion_m > 0 &&
+        min_landmarks_seen_fraction >= 0 && min_landmarks_seen_fraction <= 1)) {
+    ThrowInputError("simulator options",
+                    "walking speed and occlusion depth must be positive, away time and margin "
+                    ">= 0, the seen fraction in [0, 1]");
+  }
+  if (leave_at_frame >= frames)
+    ThrowInputError("--leave-view", "must be a frame of the sequence (0 to frames - 1)");
+  if (cross_at_frame >= frames)
+    ThrowInputError("--crossing", "must be a frame of the sequence (0 to frames - 1)");
+  // The crosser passes at least 0.8 m before a camera 2.3 m or more from the subject.
+  if (cross_at_frame >= 0 && !(crossing_front_m > 0 && crossing_front_m <= 1.5))
+    ThrowInputError("--crossing", "crossing_front_m must be in (0, 1.5] m");
+  if (leaves_or_is_crossed() && framing != "full")
+    ThrowInputError("--leave-view/--crossing", "need the full-body framing");
   clothing_options.Check();
   motion_options.Check();
   subject.Check();
@@ -284,7 +418,6 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
       std::atan2(stature - height, distance);
   const Eigen::Isometry3d camera_from_world =
       upper_body ? CameraFromWorldAtHeight(height, distance, upper_tilt) : camera_at(distance);
-  const Eigen::Isometry3d camera_from_model = camera_from_world * world_from_model;
   SceneOptions scene_options = options.scene;
   double reach_m = 0;  // farthest the rendered surface comes towards the wall (-Z), over the motion
   if (options.wall_clearance_m > 0) {
@@ -297,6 +430,21 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
       for (Eigen::Index i = 2; i < surface.size(); i += 3) reach_m = std::max(reach_m, -surface[i]);
     }
     scene_options.wall_distance_m = reach_m + options.wall_clearance_m;
+  }
+  // Leaving and crossing: the subject's sideways offsets, the crosser, and their paths kept clear
+  // of clutter.
+  std::mt19937_64 leave_rng(SubSeed(options.seed, kLeaveStream));
+  const double leave_side = Draw(leave_rng, 0, 1) < 0.5 ? -1.0 : 1.0;
+  const double leave_out_m = HalfViewWidth(options.camera, distance) + options.leave_margin_m;
+  const std::vector<double> leave_offsets =
+      LeaveOffsets(options, motion.num_frames(), leave_out_m, leave_side);
+  if (options.leave_at_frame >= 0) scene_options.path_z_m.push_back(0.0);
+  std::optional<Crosser> crosser;
+  if (options.cross_at_frame >= 0) {
+    crosser = MakeCrosser(base_model, options, motion.num_frames(),
+                          HalfViewWidth(options.camera, distance - options.crossing_front_m) +
+                              options.leave_margin_m);
+    scene_options.path_z_m.push_back(options.crossing_front_m);
   }
   std::optional<SecondPerson> second;
   if (options.second_person) {
@@ -355,6 +503,7 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   }
   std::optional<Skinner> second_skinner;
   Eigen::VectorXd second_posed;
+  std::size_t second_view = 0;
   if (second) {
     second_skinner.emplace(base_model);
     second_skinner->SetShape(second->subject.shape);
@@ -363,6 +512,19 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
     view.world_from_mesh = second->world_from_model;
     view.object_id = static_cast<std::int16_t>(scene.objects.size() + 1);
     view.colour = {90, 110, 150};  // clothes of another colour than the subject's skin
+    second_view = views.size();
+    views.push_back(view);
+  }
+
+  std::optional<Skinner> crosser_skinner;
+  Eigen::VectorXd crosser_posed;
+  if (crosser) {
+    crosser_skinner.emplace(base_model);
+    crosser_skinner->SetShape(crosser->subject.shape);
+    MeshView view;
+    view.triangles = base_model.triangles;
+    view.object_id = static_cast<std::int16_t>(views.size());  // after the scene and second
+    view.colour = {120, 90, 70};
     views.push_back(view);
   }
 
@@ -389,10 +551,23 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
     }
     views[0].vertices =
         std::span<const double>(surface->data(), static_cast<std::size_t>(surface->size()));
+    // The subject where they walked to (leaving): their own motion, moved sideways.
+    const Eigen::Isometry3d subject_world_from_model =
+        Eigen::Translation3d(leave_offsets[static_cast<std::size_t>(f)], 0, 0) * world_from_model;
+    const Eigen::Isometry3d subject_camera_from_model =
+        camera_from_world * subject_world_from_model;
+    views[0].world_from_mesh = subject_world_from_model;
+    if (crosser_skinner) {
+      crosser_skinner->SetPose(crosser->motion.poses[f]);
+      crosser_skinner->PoseVertices(crosser_posed);
+      views.back().vertices = std::span<const double>(
+          crosser_posed.data(), static_cast<std::size_t>(crosser_posed.size()));
+      views.back().world_from_mesh = crosser->WorldFromModel(f, options.crossing_front_m);
+    }
     if (second_skinner) {
       second_skinner->SetPose(second->motion.poses[f]);
       second_skinner->PoseVertices(second_posed);
-      views.back().vertices = std::span<const double>(
+      views[second_view].vertices = std::span<const double>(
           second_posed.data(), static_cast<std::size_t>(second_posed.size()));
     }
     rasterizer.Render(options.camera, camera_from_world, views, buffers);
@@ -407,25 +582,36 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
     skinner.LandmarkJacobians(joints, nullptr, nullptr);
     nlohmann::json joints_json = nlohmann::json::object();
     for (std::size_t j = 0; j < joints_in_camera.size(); ++j) {
-      joints_in_camera[j] = camera_from_model * Eigen::Vector3d(joints.segment<3>(3 * j));
+      joints_in_camera[j] = subject_camera_from_model * Eigen::Vector3d(joints.segment<3>(3 * j));
       joints_json[TrackerJointNames()[j]] = Vec3Json(joints_in_camera[j]);
     }
     const Eigen::Vector3d forward_in_camera =
-        camera_from_model.linear() * skinner.bone_rotation(0) * forward_in_model;
+        subject_camera_from_model.linear() * skinner.bone_rotation(0) * forward_in_model;
     const bool faces_away = FacesAwayFromCamera(forward_in_camera);
     if (options.landmarks) {
       LandmarksFrame frame;
       tracker.Track(f, joints_in_camera, faces_away, frame);
+      if (options.leaves_or_is_crossed())
+        DropUnseenLandmarks(options, buffers, joints_in_camera, frame);
       landmarks.frames.push_back(std::move(frame));
     }
     const Eigen::VectorXd pose_cam =
-        PoseInCamera(motion.poses[f], camera_from_model, root_rest_head);
+        PoseInCamera(motion.poses[f], subject_camera_from_model, root_rest_head);
     gt_frames.push_back(
         {{"index", f},
          {"joints_camera", joints_json},
          {"pose", std::vector<double>(pose_cam.data(), pose_cam.data() + pose_cam.size())},
          {"faces_away", faces_away},
          {"landmarks_swapped", options.landmarks && tracker.swapped()}});
+    if (options.leaves_or_is_crossed()) {
+      int subject_pixels = 0;
+      const std::int16_t* ids = buffers.object_id.data();
+      for (std::size_t i = 0; i < buffers.object_id.size(); ++i) subject_pixels += ids[i] == 0;
+      gt_frames.back()["subject_pixels"] = subject_pixels;
+      gt_frames.back()["subject_visible"] =
+          VisibleShare(options, buffers, subject_camera_from_model, *surface);
+      gt_frames.back()["side_offset_m"] = leave_offsets[static_cast<std::size_t>(f)];
+    }
     if (progress) progress(f + 1, motion.num_frames());
   }
   if (options.landmarks) writer.WriteLandmarks(landmarks);
@@ -467,6 +653,19 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
       {"clutter_count", scene_options.clutter_count},
       {"furniture", furniture_json},
       {"second_person", second_json},
+      {"leave_view", options.leave_at_frame < 0
+                         ? nlohmann::json(nullptr)
+                         : nlohmann::json{{"at_frame", options.leave_at_frame},
+                                          {"side", leave_side},
+                                          {"out_m", leave_out_m},
+                                          {"walk_speed_mps", options.walk_speed_mps},
+                                          {"away_s", options.away_s}}},
+      {"crossing", !crosser ? nlohmann::json(nullptr)
+                            : nlohmann::json{{"at_frame", options.cross_at_frame},
+                                             {"front_m", options.crossing_front_m},
+                                             {"direction", crosser->direction},
+                                             {"far_x_m", crosser->far_x_m},
+                                             {"height_cm", 100 * crosser->height_m}}},
       {"remove_background", options.remove_background},
       {"framing", options.framing},
       {"sites_in_view",

@@ -93,6 +93,30 @@ struct SimulatorOptions {
   std::string clothing = "none";
   ClothingOptions clothing_options;
 
+  // The subject walks out of view and back (-1 = never): from frame leave_at_frame they walk
+  // sideways (to a seeded side) at walk_speed_mps until their axis is leave_margin_m beyond the
+  // image's edge at their distance (no part of them in view), stay there away_s seconds and
+  // walk back to where they stood; their own motion goes on meanwhile. Landmarks follow what a
+  // skeleton tracker sees (below).
+  int leave_at_frame = -1;
+  double walk_speed_mps = 1.4;
+  double away_s = 1.0;
+  double leave_margin_m = 1.0;
+  // A second person crosses between the camera and the subject (-1 = never): from frame
+  // cross_at_frame another seeded random subject walks across, crossing_front_m in front of the
+  // subject's axis, at walk_speed_mps, from leave_margin_m beyond one edge of the image to as far
+  // beyond the other.
+  int cross_at_frame = -1;
+  double crossing_front_m = 1.5;
+  // With leaving or crossing, the landmarks are those a skeleton tracker sees: a joint outside
+  // the image, or behind another object by more than landmark_occlusion_m at its pixel, is
+  // missing, and with fewer than min_landmarks_seen_fraction of the joints left the tracker has
+  // lost the user (no joint at all). gt frames[] add subject_pixels (the subject's pixels) and
+  // subject_visible (the share of their vertices in the image and not hidden by another object).
+  double landmark_occlusion_m = 0.3;
+  double min_landmarks_seen_fraction = 0.5;
+  bool leaves_or_is_crossed() const { return leave_at_frame >= 0 || cross_at_frame >= 0; }
+
   void Check() const;  // InputError on a non-positive frame count, fps or range, bad situations
 };
 
