@@ -8,7 +8,7 @@
 # these sources parse their headers themselves.
 set(BODIES_FUZZ_COVERED
   core error.cc json_file.cc text_scan.cc camera.cc
-  io bvh_reader.cc importers.cc landmarks_file.cc pcd.cc realdepth.cc sequence.cc skeleton_files.cc
+  io bvh_reader.cc importers.cc landmarks_file.cc pcd.cc ply.cc realdepth.cc sequence.cc skeleton_files.cc
   model obj_reader.cc target_file.cc makehuman.cc
   energy pose_prior.cc
   pipeline fit_settings.cc evaluation.cc session.cc)
@@ -43,6 +43,7 @@ bodies_fuzzer(fit_config DEPS bodies::pipeline nlohmann_json::nlohmann_json)
 bodies_fuzzer(bvh DEPS bodies::io)
 bodies_fuzzer(obj DEPS bodies::model)
 bodies_fuzzer(pcd DEPS bodies::io)
+bodies_fuzzer(ply DEPS bodies::io)
 bodies_fuzzer(tum DEPS bodies::io OpenCV::imgcodecs)
 bodies_fuzzer(target DEPS bodies::model)
 bodies_fuzzer(mhskel DEPS bodies::model)

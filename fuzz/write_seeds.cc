@@ -18,6 +18,7 @@
 #include "fuzz/mh_fixture.h"
 #include "io/landmarks_file.h"
 #include "io/pcd.h"
+#include "io/ply.h"
 #include "io/sequence.h"
 #include "model/bvh_export.h"
 #include "model/mesh_export.h"
@@ -174,6 +175,17 @@ void PcdSeeds() {
   }
 }
 
+void PlySeeds() {
+  Seed("ply", "points.ply", Written("points.ply", [](const std::string& path) {
+         bodies::WritePlyPoints(path, {{0, 0, 0}, {0.1, 1.7, 0.2}}, {{0, 1, 0}, {1, 0, 0}});
+       }));
+  Seed("ply", "mesh.ply",
+       "ply\nformat ascii 1.0\ncomment quad\nelement vertex 4\nproperty float x\n"
+       "property float y\nproperty float z\nelement face 1\n"
+       "property list uchar int vertex_indices\nend_header\n"
+       "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+}
+
 void ImageSeeds() {
   Seed("image", "depth16.png", Png(cv::Mat(3, 4, CV_16UC1, cv::Scalar(1234))));
   Seed("image", "rgb8.png", Png(cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
@@ -213,6 +225,7 @@ int main(int argc, char** argv) {
   ModelSeeds();
   ConfigSeeds();
   PcdSeeds();
+  PlySeeds();
   ImageSeeds();
   EvalSeeds();
   fs::remove_all(out_root / ".scratch");
