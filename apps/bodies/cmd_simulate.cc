@@ -3,6 +3,7 @@
 //                 [--no-rgb] [--no-landmarks] [--displacement N] [--subject-seed N]
 //                 [--wall-distance M] [--furniture N] [--second-person] [--remove-background]
 //                 [--framing full|upper] [--clothing none|loose]
+//                 [--scan [--views N]]   a fused turntable scan instead (sim/fused_scan.h)
 //
 // SIGINT or SIGTERM (core/interrupt.h) ends the sequence after the frame at hand: DIR is a valid
 // bodies-seq/1 of the frames written (gt/gt.json: "interrupted": true).
@@ -16,6 +17,7 @@
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "model/model_spec.h"
+#include "sim/fused_scan.h"
 #include "sim/simulator.h"
 
 namespace bodies::app {
@@ -29,6 +31,9 @@ void AddSimulateCommand(CLI::App& app) {
     bool no_landmarks = false;
     double start_yaw_deg = 0;
     SimulatorOptions sim;
+    bool scan = false;
+    FusedScanOptions fused;
+    double max_incidence_deg = -1;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -76,9 +81,20 @@ void AddSimulateCommand(CLI::App& app) {
                   "none or loose (a layer 1-4 cm outside the torso and thighs; gt adds "
                   "measurements_outer_cm)")
       ->capture_default_str();
+  cmd->add_flag("--scan", args->scan,
+                "A fused full-body scan instead of a sequence: the subject still on a turntable "
+                "(--motion's first pose; apose unless given), every view's noisy depth in one "
+                "cloud, OUT/scan.ply, with the truth in OUT/gt/");
+  cmd->add_option("--views", args->fused.views, "Turntable views of --scan")->capture_default_str();
+  cmd->add_option("--max-incidence", args->max_incidence_deg,
+                  "--scan keeps pixels seen below this incidence, degrees (90: all)")
+      ->default_val(70);
+  cmd->add_option("--edge-margin", args->fused.edge_margin_px,
+                  "--scan drops pixels within this many of a depth edge (default: the sensor "
+                  "model's 2 px of edge bleeding; 0: none)");
   cmd->add_flag("--no-rgb", args->no_rgb, "Do not write RGB frames");
   cmd->add_flag("--no-landmarks", args->no_landmarks, "Do not write landmarks.json");
-  cmd->callback([args] {
+  cmd->callback([args, cmd] {
     if (args->noise != "kinect1" && args->noise != "none") {
       ThrowInputError("--noise " + args->noise, "expected 'kinect1' or 'none'");
     }
@@ -87,6 +103,16 @@ void AddSimulateCommand(CLI::App& app) {
     args->sim.rgb = !args->no_rgb;
     args->sim.landmarks = !args->no_landmarks;
     const BodyModel model = LoadModel(args->model.spec, args->model.basis);
+    if (args->scan) {
+      if (cmd->count("--motion") == 0) args->sim.motion = "apose";
+      if (args->max_incidence_deg >= 0)
+        args->fused.max_incidence_rad = args->max_incidence_deg * std::numbers::pi / 180.0;
+      WriteFusedScan(MakeFusedScan(model, args->model.spec, args->sim, args->fused), args->out);
+      std::printf("wrote %s (scan.ply, %d views)\n", args->out.c_str(), args->fused.views);
+      return;
+    }
+    for (const char* option : {"--views", "--max-incidence", "--edge-margin"})
+      if (cmd->count(option) > 0) ThrowInputError(option, "goes with --scan");
     ProgressBar bar("simulate", args->sim.frames);
     int frames = 0;
     SimulateSequence(

@@ -1,6 +1,7 @@
 bodies_library(sim
   SOURCES
     clothing.cc
+    fused_scan.cc
     kinect_noise.cc
     rasterizer.cc
     scene.cc

@@ -203,6 +203,11 @@ void SimulatorOptions::Check() const {
   kinect.Check();
 }
 
+std::uint64_t SimulatorSubSeed(std::uint64_t seed, std::uint64_t stream) {
+  return SubSeed(seed, stream);
+}
+std::uint64_t SimulatedSubjectSeed(const SimulatorOptions& options) { return SubjectSeed(options); }
+
 Eigen::VectorXd PoseInCamera(const Eigen::VectorXd& pose_in_model,
                              const Eigen::Isometry3d& camera_from_model,
                              const Eigen::Vector3d& root_rest_head) {

@@ -108,6 +108,12 @@ void SimulateSequence(const BodyModel& model, const std::string& model_spec,
                       const std::function<void(int, int)>& progress = {},
                       const std::function<bool()>& stop = {});
 
+// The seed of one random process of a simulation with seed `seed` (streams are independent: a
+// new one never changes the draws of another), and the subject's seed of `options`, for the
+// other writers of simulated data (sim/fused_scan.h) to show the same person as a sequence.
+std::uint64_t SimulatorSubSeed(std::uint64_t seed, std::uint64_t stream);
+std::uint64_t SimulatedSubjectSeed(const SimulatorOptions& options);
+
 // The camera-frame pose equivalent to a model-frame pose: posing with the result gives
 // camera_from_model applied to the vertices posed with `pose_in_model` (root rotation and
 // translation absorb the rigid transform). `root_rest_head` is the root bone's rest head at the
