@@ -13,6 +13,7 @@ void AddModelCommands(CLI::App& app);
 void AddMeasureCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddFitCommand(CLI::App& app);
+void AddFitScanCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddTrainPriorCommand(CLI::App& app);

@@ -27,9 +27,10 @@ constexpr Example kExamples[] = {
     {"model export", "bodies model export --shape height-max=0.5 --out tall.glb"},
     {"measure",
      "bodies measure --model makehuman:../shared/makehuman --basis macro+measure "
-     "--shape weight-max=0.3"},
+     "--shape weight-max=0.3 (or: bodies measure --mesh R/body_rest.obj --model SPEC)"},
     {"simulate", "bodies simulate --out SEQ --frames 120 --motion turn --seed 7"},
     {"fit", "bodies fit SEQ --out R --model makehuman:../shared/makehuman --basis macro+measure"},
+    {"fit-scan", "bodies fit-scan SCAN/scan.ply --out R --model makehuman:../shared/makehuman"},
     {"demo", "bodies demo --out bodies-demo --frames 120"},
     {"eval", "bodies eval R1 SEQ1 R2 SEQ2 --out eval.json"},
     {"train-prior", "bodies train-prior --bvh ../shared/mocap/cmu --out prior.json"},
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   bodies::app::AddMeasureCommand(app);
   bodies::app::AddSimulateCommand(app);
   bodies::app::AddFitCommand(app);
+  bodies::app::AddFitScanCommand(app);
   bodies::app::AddDemoCommand(app);
   bodies::app::AddEvalCommand(app);
   bodies::app::AddTrainPriorCommand(app);
