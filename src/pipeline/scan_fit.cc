@@ -458,7 +458,8 @@ ScanFitOptions::ScanFitOptions() {
 void ScanFitOptions::Check() const {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (!positive(voxel_m) || !positive(normal_radius_m) || !positive(gate_start_m) ||
-      !positive(gate_end_m) || gate_end_m > gate_start_m)
+      !positive(gate_end_m) || gate_end_m > gate_start_m || !positive(refine_gate_start_m) ||
+      gate_end_m > refine_gate_start_m)
     ThrowInputError("ScanFitOptions", "sizes must be finite and > 0, gate_end_m <= gate_start_m");
   if (min_neighbours < 3 || headings < 1 || heading_rounds < 1 || rounds < 1 ||
       max_correspondences < 10 || pose_only_rounds < 0 || pose_iterations < 1)
@@ -559,10 +560,13 @@ ScanFitResult FitScan(const BodyModel& model, const Scan& scan_in_up, const Scan
   const auto refine_start = std::chrono::steady_clock::now();
   fitter.Sample(options.max_correspondences);
   fitter.Set(best_pose, best_shape);
-  // It starts where its hypothesis ended: the gate goes on from there (restarting it wide would
-  // let a limb settle on a neighbouring part, a forearm on the hip).
+  // It starts where its hypothesis ended, with a gate narrower than the hypotheses' start
+  // (restarting it at 20 cm let a forearm settle on the hip).
   for (int r = 0; r < options.rounds; ++r) {
-    fitter.Round(options.gate_end_m, true);
+    const double t = options.rounds > 1 ? static_cast<double>(r) / (options.rounds - 1) : 1.0;
+    fitter.Round(
+        options.refine_gate_start_m * std::pow(options.gate_end_m / options.refine_gate_start_m, t),
+        true);
     if (progress) progress(++done, total);
   }
   result.score_m2 =

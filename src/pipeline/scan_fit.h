@@ -69,12 +69,16 @@ struct ScanFitOptions {
   int heading_correspondences = 1500;
   int max_correspondences = 6000;
 
-  // The distance gate, shrinking geometrically from start to end over a hypothesis's rounds, then
-  // held at the end: 12 cm covers a stature-scaled start against a wide subject (0.2 m let a
+  // The distance gate, shrinking geometrically from gate_start_m to gate_end_m over a
+  // hypothesis's rounds, then from refine_gate_start_m to gate_end_m over the chosen one's: 12 cm
+  // covers a stature-scaled start against a wide subject (0.2 m let a
   // forearm settle on the hip); 3 cm is about three times the Kinect v1's axial noise at 2.5 m
   // (9.6 mm, DESIGN.md's sensor model).
   double gate_start_m = 0.12;
   double gate_end_m = 0.03;
+  // 6 cm lets a limb a few cm off at the end of its hypothesis come back (tuning subjects: mean
+  // joint error 0.70 -> 0.56 cm against a gate held at 3 cm, girths within 0.05 cm).
+  double refine_gate_start_m = 0.06;
   // |cos| of the angle between a scan normal and the vertex normal, at least.
   double min_normal_agreement = 0.5;
   // The shape is not solved in the first rounds of each hypothesis (the pose first gets the
