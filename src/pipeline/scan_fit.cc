@@ -26,6 +26,8 @@ namespace {
 constexpr int kMinScanPoints = 100;
 // The scan's neighbour grid: cells of this size (a few voxels across, a few cells per gate).
 constexpr double kGridCell_m = 0.04;
+// 8 million cells (32 MB of offsets): a 2.5 m x 2.5 m x 2.5 m box at 4 cm needs 250,000.
+constexpr std::size_t kMaxGridCells = std::size_t{1} << 23;
 // The heading score truncates each squared distance at this distance: a limb fitted to the
 // wrong place counts as missing, not as its (unbounded) distance.
 constexpr double kScoreTruncation_m = 0.05;
@@ -43,10 +45,16 @@ class PointGrid {
              double cell) {
     points_ = &points;
     origin_ = box.min();
+    // A stray point far off (before the stray test removes it) must not make the grid huge:
+    // the cells grow until there are at most kMaxGridCells.
     cell_ = cell;
-    for (int k = 0; k < 3; ++k)
-      dims_[k] = std::max(1, static_cast<int>(std::ceil(box.sizes()[k] / cell)) + 1);
-    const std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+    std::size_t cells = 0;
+    for (;; cell_ *= 2) {
+      for (int k = 0; k < 3; ++k)
+        dims_[k] = std::max(1, static_cast<int>(std::ceil(box.sizes()[k] / cell_)) + 1);
+      cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+      if (cells <= kMaxGridCells) break;
+    }
     cell_start_.assign(cells + 1, 0);
     cell_of_.resize(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -66,10 +74,12 @@ class PointGrid {
   void ForEachWithin(const Eigen::Vector3d& q, double radius, F&& f) const {
     int lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
-      lo[k] = std::max(0, static_cast<int>(std::floor((q[k] - radius - origin_[k]) / cell_)));
-      hi[k] = std::min(dims_[k] - 1,
-                       static_cast<int>(std::floor((q[k] + radius - origin_[k]) / cell_)));
-      if (lo[k] > hi[k]) return;
+      // In doubles first: a point far off (or not finite) is outside, not an int overflow.
+      const double low = std::floor((q[k] - radius - origin_[k]) / cell_);
+      const double high = std::floor((q[k] + radius - origin_[k]) / cell_);
+      if (!(high >= 0 && low <= dims_[k] - 1)) return;
+      lo[k] = static_cast<int>(std::max(low, 0.0));
+      hi[k] = static_cast<int>(std::min(high, dims_[k] - 1.0));
     }
     const double r2 = radius * radius;
     for (int z = lo[2]; z <= hi[2]; ++z)

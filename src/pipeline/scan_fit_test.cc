@@ -52,6 +52,8 @@ FittedScan FitSimulatedScan(const BodyModel& model, const SimulatorOptions& sim,
   const Eigen::Matrix3d scan_from_up = UpFromAxis("z").transpose();
   for (const Eigen::Vector3d& p : simulated.points)
     scan.points.push_back(UpFromAxis("z") * (scan_from_up * p));
+  // A stray point far off (a reflection): dropped, and no grid of 500 m at 4 cm.
+  scan.points.emplace_back(500, 0, 0);
   FittedScan out;
   out.result = FitScan(model, scan, ScanFitOptions{}, "scan.ply");
   out.truth = MeasureBody(simulated.subject_model, simulated.shape);
