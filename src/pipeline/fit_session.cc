@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <utility>
 
 #include "core/error.h"
 #include "io/frame_loss.h"
@@ -282,22 +284,79 @@ Eigen::VectorXd ShapeFromSkeletonLengths(const BodyModel& model,
   return shape;
 }
 
+namespace {
+
+// Where the fit's frames come from: a sequence on disk (any frame, any number of passes) or a
+// live stream (each frame once, in order; FitStream).
+struct FrameInput {
+  const SequenceInfo& info;
+  std::string folder;          // the sequence folder, or the stream's name
+  SequenceReader* reader;      // null for a stream
+  const DepthStream* stream;   // null for a sequence
+  Image<std::uint16_t> first;  // a stream's first frame, read ahead for the start shape
+  bool first_pending = false;
+
+  // Frame f into `depth`; false when a stream ended. InputError for an unreadable frame.
+  bool Read(int f, Image<std::uint16_t>& depth) {
+    if (reader != nullptr) {
+      reader->ReadDepth(f, depth);
+      return true;
+    }
+    if (first_pending) {
+      first_pending = false;
+      std::swap(depth, first);
+      return true;
+    }
+    return (*stream)(depth);
+  }
+  std::string Source(int f) const {
+    return reader != nullptr ? FramePath(folder, info.depth_pattern, f)
+                             : folder + " frame " + std::to_string(f);
+  }
+};
+
+FitResult FitFrames(const BodyModel& model, FrameInput& input, int count,
+                    const FitSessionOptions& options, const PosePrior* prior);
+
+}  // namespace
+
 FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
                       const FitSessionOptions& options, const PosePrior* prior) {
-  const FitSettings& settings = options.settings;
-  settings.Check();
-  const FitOptions& fit = settings.fit;
-  const SequenceInfo& info = reader.info();
-  const bool landmarks = options.use_landmarks && info.has_landmarks();
   const int count = options.max_frames > 0 ? std::min(options.max_frames, reader.num_frames())
                                            : reader.num_frames();
   if (count == 0) ThrowInputError(reader.folder(), "the sequence has no frames");
+  FrameInput input{reader.info(), reader.folder(), &reader, nullptr, {}, false};
+  return FitFrames(model, input, count, options, prior);
+}
+
+FitResult FitStream(const BodyModel& model, const SequenceInfo& info, const std::string& name,
+                    const DepthStream& stream, const FitSessionOptions& options,
+                    const PosePrior* prior) {
+  if (options.settings.fit.mode == FitMode::kOffline && !options.fixed_shape)
+    ThrowInputError(name, "a live stream is fitted online only (no second pass over it)");
+  FrameInput input{info, name, nullptr, &stream, {}, false};
+  const int count = options.max_frames > 0 ? options.max_frames : std::numeric_limits<int>::max();
+  return FitFrames(model, input, count, options, prior);
+}
+
+namespace {
+
+FitResult FitFrames(const BodyModel& model, FrameInput& input, int count,
+                    const FitSessionOptions& options, const PosePrior* prior) {
+  const FitSettings& settings = options.settings;
+  settings.Check();
+  const FitOptions& fit = settings.fit;
+  const SequenceInfo& info = input.info;
+  SequenceReader* reader = input.reader;
+  const bool landmarks = reader != nullptr && options.use_landmarks && info.has_landmarks();
   const Clock::time_point start = Clock::now();
 
   FitResult result;
   result.start_shape = Eigen::VectorXd::Zero(model.num_shapes());
-  // Without landmarks the person is found with what moves over the sequence, too.
-  const Image<float> background = landmarks ? Image<float>() : SequenceBackground(reader, count);
+  // Without landmarks the person is found with what moves over the sequence, too (a stream's
+  // frames are not known ahead: none).
+  const Image<float> background =
+      landmarks || reader == nullptr ? Image<float>() : SequenceBackground(*reader, count);
   // The mean shape until the start shape is known (the person search below uses it).
   Tracker tracker(model, Eigen::VectorXd(), settings.tracker, prior);
   tracker.SetBackground(background);
@@ -307,18 +366,22 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     result.start_shape = *options.fixed_shape;
   } else if (landmarks && fit.skeleton_scaling) {
     result.start_shape =
-        ShapeFromSkeletonLengths(model, MedianFeatureLengths(model, reader.landmarks()));
+        ShapeFromSkeletonLengths(model, MedianFeatureLengths(model, reader->landmarks()));
   } else if (fit.skeleton_scaling) {
     // Without landmarks the bones are unknown, but the first frame shows the person standing:
     // the mean skeleton scaled to the top of their blob above the floor. Tracking a 2.1 m person
     // with the 1.7 m mean shape failed on every frame.
-    Image<std::uint16_t> first;
-    const int first_index = ReadFirstReadableFrame(reader, count, first);
+    Image<std::uint16_t>& first = input.first;
+    int first_index = -1;
+    if (reader != nullptr) {
+      first_index = ReadFirstReadableFrame(*reader, count, first);
+    } else if ((*input.stream)(first)) {
+      first_index = 0;  // and tracked as frame 0 (FrameInput::Read)
+      input.first_pending = true;
+    }
     if (first_index >= 0) {
       result.start_stature_m =
-          tracker
-              .FindPerson(first, info.depth_scale, info.camera,
-                          FramePath(reader.folder(), info.depth_pattern, first_index))
+          tracker.FindPerson(first, info.depth_scale, info.camera, input.Source(first_index))
               .stature_m;
     }
     if (result.start_stature_m > 0)
@@ -342,7 +405,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   // The landmarks entries ReadLandmarksFile skipped, by frame: those frames have no features.
   std::map<int, std::string> landmarks_errors;
   if (landmarks) {
-    for (const SkippedLandmarksFrame& skipped : reader.landmarks().skipped)
+    for (const SkippedLandmarksFrame& skipped : reader->landmarks().skipped)
       if (skipped.index >= 0) landmarks_errors.emplace(skipped.index, skipped.problem);
   }
   const int passes = offline ? fit.offline_passes : 1;
@@ -350,11 +413,13 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   bool floor_taken = false;
   FitResult completed;  // offline: the last complete pass, kept when a later one is interrupted
   std::vector<std::string> read_errors, completed_read_errors;
+  bool stream_ended = false;  // a stream sent its last frame
   for (int pass = 0; pass < passes; ++pass) {
     tracker.StartSequence();
     tracker.SetShape(shape);
     modeler.Reset();
-    result.frames.assign(static_cast<std::size_t>(count), FitFrame());
+    // Grown frame by frame: a stream's count is only a bound.
+    result.frames.clear();
     RecentMedian used_discrepancies(settings.tracker.discrepancy_window);
     result.frames_used = 0;
     result.frames_top_cut = 0;
@@ -369,10 +434,14 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         break;
       }
       const Clock::time_point frame_start = Clock::now();
-      FitFrame& frame = result.frames[static_cast<std::size_t>(f)];
+      FitFrame& frame = result.frames.emplace_back();
       frame.index = f;
       try {
-        reader.ReadDepth(f, depth);
+        if (!input.Read(f, depth)) {
+          result.frames.pop_back();
+          stream_ended = true;
+          break;
+        }
         frame.read_ms = MillisecondsSince(frame_start);
       } catch (const InputError& e) {
         // A lost frame (io/frame_loss.h).
@@ -380,11 +449,11 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         frame.read_error = e.what();
         read_errors.push_back(frame.read_error);
         if (TooManyUnreadableFrames(++result.frames_unreadable, count)) {
-          ThrowInputError(reader.folder(),
-                          "more than " + std::to_string(kMaxUnreadableFramePercent) + " % of the " +
-                              std::to_string(count) + " frames are unreadable (" +
-                              std::to_string(result.frames_unreadable) +
-                              " so far): " + ListProblems(read_errors));
+          ThrowInputError(input.folder, "more than " + std::to_string(kMaxUnreadableFramePercent) +
+                                            " % of the " + std::to_string(count) +
+                                            " frames are unreadable (" +
+                                            std::to_string(result.frames_unreadable) +
+                                            " so far): " + ListProblems(read_errors));
         }
         frame.summary.person_found = false;
         frame.reason = "unreadable frame";  // its pose: FillLostFrames, after the pass
@@ -393,9 +462,9 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         frame.total_ms = MillisecondsSince(frame_start);
         continue;
       }
-      const std::string source = FramePath(reader.folder(), info.depth_pattern, f);
+      const std::string source = input.Source(f);
       FeatureObservations features;
-      if (landmarks) features = FeaturesOfFrame(model, reader.landmarks(), f);
+      if (landmarks) features = FeaturesOfFrame(model, reader->landmarks(), f);
       if (const auto it = landmarks_errors.find(f); it != landmarks_errors.end())
         frame.landmarks_error = it->second;
       frame.pose = tracker.TrackNext(depth, info.depth_scale, info.camera,
@@ -471,8 +540,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
         read_errors = completed_read_errors;
       } else {
         if (done == result.frames_unreadable)
-          ThrowInputError(reader.folder(),
-                          "interrupted before a frame was tracked: nothing written");
+          ThrowInputError(input.folder, "interrupted before a frame was tracked: nothing written");
         result.frames.resize(static_cast<std::size_t>(done));
         result.passes = 1;
         if (offline && modeler.num_frames() > 0) shape = modeler.Solve();
@@ -480,7 +548,10 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
       break;
     }
     result.passes = pass + 1;
-    if (!offline) break;
+    if (stream_ended && done == result.frames_unreadable)
+      ThrowInputError(input.folder,
+                      done == 0 ? "the stream sent no frame" : "the stream sent no readable frame");
+    if (!offline || stream_ended) break;
     CopyPass(result, completed);
     completed_read_errors = read_errors;
     const Clock::time_point modeling_start = Clock::now();
@@ -492,7 +563,7 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
     if (change <= fit.shape_tolerance) break;
   }
   if (result.frames_used == 0 && !track_only)
-    ThrowInputError(reader.folder(), "no frame could be tracked well enough to fit the shape");
+    ThrowInputError(input.folder, "no frame could be tracked well enough to fit the shape");
   // Online, the tracked shape followed the last ~1 / (1 - gamma) frames; the shape reported is
   // the one every used frame supports (FitOptions::final_shape_from_all_frames).
   if (!offline && !track_only && fit.final_shape_from_all_frames && modeler.num_frames() > 0)
@@ -510,9 +581,9 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
                               "from the frames around them): " +
                               ListProblems(read_errors));
   }
-  if (landmarks && !reader.landmarks().skipped.empty()) {
+  if (landmarks && !reader->landmarks().skipped.empty()) {
     std::vector<std::string> problems;
-    for (const SkippedLandmarksFrame& skipped : reader.landmarks().skipped)
+    for (const SkippedLandmarksFrame& skipped : reader->landmarks().skipped)
       problems.push_back(skipped.problem);
     result.warnings.push_back(std::to_string(problems.size()) +
                               " malformed frame entries in the landmarks file were skipped (those "
@@ -536,8 +607,6 @@ FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }
-
-namespace {
 
 // Whether at least min_fraction of the `length` pixels from (x0, y0) in steps (dx, dy) are set
 // (and at least one).

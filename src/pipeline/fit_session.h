@@ -122,6 +122,20 @@ struct FitSessionOptions {
 FitResult FitSequence(const BodyModel& model, SequenceReader& reader,
                       const FitSessionOptions& options, const PosePrior* prior = nullptr);
 
+// A live stream's next depth frame (in info's size and depth units), blocking until it is
+// there; false when the stream ended.
+using DepthStream = std::function<bool(Image<std::uint16_t>& depth)>;
+
+// FitSequence on a live stream (`bodies fit --live`): one online pass over the frames as they
+// come (FitSessionOptions::max_frames bounds them, 0: until the stream ends or stop_requested),
+// without landmarks and without the sequence's static background (its frames are not known
+// ahead); the first frame scales the start shape and is tracked too. `name` stands for the
+// folder in messages and frame sources ("NAME frame 7"). InputError for offline mode, and as
+// FitSequence when no frame came or none could be tracked.
+FitResult FitStream(const BodyModel& model, const SequenceInfo& info, const std::string& name,
+                    const DepthStream& stream, const FitSessionOptions& options,
+                    const PosePrior* prior = nullptr);
+
 // §3 skeleton scaling: the shape in [0, 1]^S whose rest landmark distances (shoulder-elbow,
 // elbow-hand, hip-knee, knee-foot, shoulder and hip widths, neck-torso, head-neck) best match
 // `lengths` (metres, same pairs as SkeletonLengthPairs, <= 0 = unknown) in least squares, with
