@@ -11,12 +11,17 @@
 // "failed" is a failure: nothing is written, exit 2. An unreadable frame is a lost frame with a
 // warning (io/frame_loss.h). SIGINT or SIGTERM (core/interrupt.h) stops the fit after the frame at
 // hand: the result of the frames done is written, marked "interrupted": true.
+//
+// --live [--device D] [--record SEQ] tracks a camera instead (capture/capture_session.h): a
+// capture thread reads it at its own pace and the fit takes the newest frame, dropping those it
+// had no time for; result.json's "live" counts them (captured, tracked, dropped).
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +29,7 @@
 
 #include "apps/bodies/commands.h"
 #include "apps/bodies/progress_bar.h"
+#include "capture/capture_session.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/interrupt.h"
@@ -196,6 +202,12 @@ void AddFitCommand(CLI::App& app) {
       ->capture_default_str();
   auto threads = std::make_shared<int>(0);
   cmd->add_option("--threads", *threads, "Worker threads (0 = all)")->capture_default_str();
+  cmd->add_flag("--live", request->live,
+                "Track a camera while it records (online; frames the fit has no time for are "
+                "dropped and counted; --frames N: capture N frames)");
+  cmd->add_option("--device", request->device, "--live: kinect (libfreenect), openni2 or FILE.oni")
+      ->capture_default_str();
+  cmd->add_option("--record", request->record, "--live: also record the frames captured into SEQ");
   cmd->callback([=] {
     if (*print_config) {
       std::printf("%s\n", FitConfigJson(FitSettings{}).dump(2).c_str());
@@ -214,7 +226,14 @@ void AddFitCommand(CLI::App& app) {
 
 FitReport RunFit(const FitRequest& request) {
   FitSettings settings;
-  if (request.sequence.empty()) ThrowInputError("fit", "the sequence folder is required");
+  if (request.live && !request.sequence.empty())
+    ThrowInputError(request.sequence, "--live tracks a camera, not a sequence folder");
+  if (!request.live && !request.record.empty())
+    ThrowInputError("--record", "records only with --live");
+  if (request.live && request.mode == "offline")
+    ThrowInputError("--live", "a live fit is online (there is no second pass over a camera)");
+  if (!request.live && request.sequence.empty())
+    ThrowInputError("fit", "the sequence folder is required");
   if (request.out.empty()) ThrowInputError("fit", "--out DIR is required");
   if (!request.config.empty()) LoadFitConfig(request.config, &settings);
   if (request.reg != "l1" && request.reg != "l2")
@@ -231,13 +250,17 @@ FitReport RunFit(const FitRequest& request) {
   StagedFolder output(request.out, "result.json");
   const fs::path& staging = output.path();
 
-  SequenceReader reader(request.sequence);
+  std::optional<SequenceReader> reader;
+  if (!request.live) reader.emplace(request.sequence);
   // The sequence's own model (gt.json "model") unless the request names one.
   std::string spec = request.model_spec;
   if (spec.empty()) {
-    spec = ModelSpecFromGroundTruth(request.sequence);
+    if (!request.live) spec = ModelSpecFromGroundTruth(request.sequence);
     if (spec.empty()) spec = "default";
   }
+  // A camera that is not there fails before the model is made.
+  std::unique_ptr<DepthSource> camera;
+  if (request.live) camera = OpenDepthSource(request.device);
   const BodyModel model = LoadModel(spec, request.basis);
   std::unique_ptr<PosePrior> prior;
   if (!request.prior.empty()) prior = std::make_unique<PosePrior>(PosePrior::Load(request.prior));
@@ -250,7 +273,10 @@ FitReport RunFit(const FitRequest& request) {
   // a previous result of the same model and basis (tracking a person whose shape is known).
   std::string shape_from = request.shape_from;
   if (shape_from.empty())
-    shape_from = fs::exists(fs::path(request.sequence) / "gt" / "gt.json") ? "gt" : "mean";
+    shape_from =
+        !request.live && fs::exists(fs::path(request.sequence) / "gt" / "gt.json") ? "gt" : "mean";
+  if (request.live && request.track_only && shape_from == "gt")
+    ThrowInputError("--shape-from gt", "a camera has no ground truth (mean or a RESULT)");
   if (request.track_only) {
     if (shape_from == "gt")
       options.fixed_shape = ShapeFromGroundTruth(model, request.sequence);
@@ -259,8 +285,21 @@ FitReport RunFit(const FitRequest& request) {
     else
       options.fixed_shape = ShapeFromResult(model, spec, shape_from);
   }
-  const int count =
-      request.frames > 0 ? std::min(request.frames, reader.num_frames()) : reader.num_frames();
+  // Live: the capture thread starts once the model is ready.
+  std::optional<LiveCapture> live;
+  std::vector<int> live_indices;  // the capture's frame number of each frame tracked
+  if (request.live) {
+    LiveCaptureOptions live_options;
+    live_options.max_frames = request.frames;
+    live_options.record = request.record;
+    live_options.stop_requested = [] { return InterruptRequested(); };
+    live.emplace(*camera, live_options);
+  }
+  const SequenceInfo& info = reader ? reader->info() : live->info();
+  const std::string source = reader ? request.sequence : live->name();
+  const int count = reader ? (request.frames > 0 ? std::min(request.frames, reader->num_frames())
+                                                 : reader->num_frames())
+                           : request.frames;
   const int passes = settings.fit.mode == FitMode::kOffline && !request.track_only
                          ? settings.fit.offline_passes
                          : 1;
@@ -275,6 +314,7 @@ FitReport RunFit(const FitRequest& request) {
   int frames_done = 0;
   options.on_frame = [&](int pass, const FitFrame& fitted, const Tracker& tracker) {
     const int frame = fitted.index;
+    if (live) live_indices.push_back(live->last_index());
     if (request.progress) bar.Update(pass * count + frame + 1);
     RaiseTestInterrupt(++frames_done);
     if (!fitted.read_error.empty() ||
@@ -286,12 +326,29 @@ FitReport RunFit(const FitRequest& request) {
                     RenderContourOverlay(tracker.points().depth_m(), tracker.depth_contour(),
                                          tracker.silhouette()));
   };
-  const FitResult fit = FitSequence(model, reader, options, prior.get());
+  FitResult fit;
+  if (live) {
+    try {
+      fit = FitStream(
+          model, info, source, [&](Image<std::uint16_t>& depth) { return live->Take(depth); },
+          options, prior.get());
+    } catch (...) {
+      // The recording is whole whatever the fit made of it; the fit's error is the one reported.
+      try {
+        live->Finish();
+      } catch (...) {
+      }
+      throw;
+    }
+    live->Finish();  // a camera failure is the error (InputError naming the camera)
+  } else {
+    fit = FitSequence(model, *reader, options, prior.get());
+  }
   if (request.progress) bar.Finish();
   // A failed fit describes no person (a track on a chair): an error, and nothing written.
   const FitQuality quality = AssessFitQuality(fit.frames, /*shape_fitted=*/!request.track_only);
   if (quality.verdict == FitVerdict::kFailed)
-    ThrowInputError(request.sequence, "the fit failed: " + JoinSentences(quality.reasons));
+    ThrowInputError(source, "the fit failed: " + JoinSentences(quality.reasons));
   // --- result.json ---
   BodyMeasurer measurer(model);
   const Measurements measurements = measurer.Measure(fit.shape);
@@ -366,7 +423,7 @@ FitReport RunFit(const FitRequest& request) {
       {"options",
        {{"track_only", request.track_only},
         {"shape_from", request.track_only ? nlohmann::json(shape_from) : nullptr},
-        {"landmarks", options.use_landmarks && reader.info().has_landmarks()},
+        {"landmarks", reader && options.use_landmarks && info.has_landmarks()},
         {"prior",
          request.prior.empty() ? nlohmann::json("neutral") : nlohmann::json(request.prior)},
         {"threads", request.threads},
@@ -380,7 +437,20 @@ FitReport RunFit(const FitRequest& request) {
   const Eigen::Isometry3d world_from_camera = WorldFromCamera(model, fit);
   const Eigen::Vector3d root_head = skinner.rest_joints().head<3>();
   GltfOptions gltf;
-  gltf.fps = reader.info().fps;
+  gltf.fps = info.fps;
+  if (live) {
+    // The frames tracked, captured and dropped; the animation plays the tracked frames at the
+    // pace they were captured.
+    const FrameCounts counts = live->counts();
+    result["live"] = {{"device", source},
+                      {"captured", counts.pushed},
+                      {"tracked", counts.taken},
+                      {"dropped", counts.dropped},
+                      {"capture_index", live_indices},
+                      {"record", request.record.empty() ? nlohmann::json(nullptr)
+                                                        : nlohmann::json(request.record)}};
+    if (counts.pushed > 0) gltf.fps = info.fps * counts.taken / counts.pushed;
+  }
   for (const FitFrame& frame : fit.frames)
     gltf.poses.push_back(PoseInCamera(frame.pose, world_from_camera, root_head));
   WriteBvh((staging / "motion.bvh").string(), model, fit.shape, gltf.poses, gltf.fps);
@@ -391,7 +461,7 @@ FitReport RunFit(const FitRequest& request) {
   bool textured = false;
   Image<Rgb8> texture;
   std::vector<std::string> warnings = fit.warnings;
-  if (reader.info().has_rgb() && !model.corner_uvs.empty()) {
+  if (reader && info.has_rgb() && !model.corner_uvs.empty()) {
     TextureBaker baker(model, settings.texture);
     Image<Rgb8> rgb;
     // An unreadable RGB frame gives the texture nothing (io/frame_loss.h), with a warning.
@@ -402,24 +472,23 @@ FitReport RunFit(const FitRequest& request) {
       if (!fit.frames[f].read_error.empty()) continue;  // a lost frame's pose is only interpolated
       ++rgb_frames;
       try {
-        reader.ReadRgb(fit.frames[f].index, rgb);
+        reader->ReadRgb(fit.frames[f].index, rgb);
       } catch (const InputError& e) {
         rgb_errors.emplace_back(e.what());
         continue;
       }
       skinner.SetPose(fit.frames[f].pose);
-      baker.AddFrame(skinner, rgb, reader.info().camera);
+      baker.AddFrame(skinner, rgb, info.camera);
     }
     // The texture samples every texture_stride-th frame: unreadable ones count against the
     // sequence's frames, as the RGB files SequenceReader finds missing.
     const int unreadable = static_cast<int>(rgb_errors.size());
     const int sequence_frames = static_cast<int>(fit.frames.size());
     if (unreadable > 0 && TooManyUnreadableFrames(unreadable, sequence_frames)) {
-      ThrowInputError(request.sequence, std::to_string(unreadable) + " RGB frames of the " +
-                                            std::to_string(sequence_frames) +
-                                            " are unreadable (more than " +
-                                            std::to_string(kMaxUnreadableFramePercent) +
-                                            " %): " + rgb_errors.front());
+      ThrowInputError(source, std::to_string(unreadable) + " RGB frames of the " +
+                                  std::to_string(sequence_frames) + " are unreadable (more than " +
+                                  std::to_string(kMaxUnreadableFramePercent) +
+                                  " %): " + rgb_errors.front());
     }
     if (unreadable > 0) {
       warnings.push_back(std::to_string(unreadable) + " of the " + std::to_string(rgb_frames) +
@@ -439,7 +508,7 @@ FitReport RunFit(const FitRequest& request) {
   if (textured) gltf.base_color_png = EncodeTexturePng(texture);
   WriteGlb((staging / "body.glb").string(), model, fit.shape, gltf);
   ReportOptions report_options;
-  report_options.sequence = request.sequence;
+  report_options.sequence = request.live ? request.record : request.sequence;
   report_options.name = request.out;
   WriteReportPage(staging.string(), (staging / "report.html").string(), report_options);
 
@@ -448,13 +517,13 @@ FitReport RunFit(const FitRequest& request) {
     std::fprintf(stderr,
                  "bodies: %s: interrupted by %s after %zu of %d frames: %s holds the frames done "
                  "(\"interrupted\": true)\n",
-                 request.sequence.c_str(), InterruptSignalName(), fit.frames.size(), count,
-                 request.out.c_str());
+                 source.c_str(), InterruptSignalName(), fit.frames.size(),
+                 live ? live->counts().pushed : count, request.out.c_str());
   }
   for (const std::string& warning : warnings)
-    std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), warning.c_str());
+    std::fprintf(stderr, "bodies: warning: %s: %s\n", source.c_str(), warning.c_str());
   for (const std::string& reason : quality.reasons)
-    std::fprintf(stderr, "bodies: warning: %s: %s\n", request.sequence.c_str(), reason.c_str());
+    std::fprintf(stderr, "bodies: warning: %s: %s\n", source.c_str(), reason.c_str());
   FitReport report;
   report.frames = static_cast<int>(fit.frames.size());
   report.interrupted = fit.interrupted;
@@ -462,6 +531,12 @@ FitReport RunFit(const FitRequest& request) {
   report.fps = fit.frames_processed / fit.seconds;
   report.tracking_ms = fit.track_ms;
   report.modeling_ms = fit.modeling_ms;
+  if (live) {
+    const FrameCounts counts = live->counts();
+    std::printf("%s: %d frames captured, %d tracked, %d dropped%s%s\n", source.c_str(),
+                counts.pushed, counts.taken, counts.dropped,
+                request.record.empty() ? "" : "; recorded into ", request.record.c_str());
+  }
   std::printf("wrote %s: %d frames (%d used for the shape), %.1f fps%s; quality %s\n",
               request.out.c_str(), report.frames, fit.frames_used,
               fit.frames_processed / fit.seconds, textured ? ", textured" : "",

@@ -18,6 +18,7 @@ void AddEvalCommand(CLI::App& app);
 void AddTrainPriorCommand(CLI::App& app);
 void AddImportCommand(CLI::App& app);
 void AddReportCommand(CLI::App& app);
+void AddCaptureCommand(CLI::App& app);
 
 // Options shared by commands that take a body model.
 struct ModelOptions {
@@ -45,6 +46,11 @@ struct FitRequest {
   std::string prior;
   int threads = 0;  // recorded in result.json (the caller sets the ThreadLimit)
   bool progress = true;
+  // --live: track a camera (capture/depth_source.h's OpenDepthSource name) instead of
+  // `sequence`, recording its frames into `record` when set.
+  bool live = false;
+  std::string device = "kinect";
+  std::string record;
 };
 struct FitReport {
   int frames = 0;  // tracked (those done when interrupted)

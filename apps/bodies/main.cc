@@ -35,6 +35,7 @@ constexpr Example kExamples[] = {
     {"train-prior", "bodies train-prior --bvh ../shared/mocap/cmu --out prior.json"},
     {"import", "bodies import pcd ../shared/realdepth/pcl_five_people/five_people.pcd --out SEQ"},
     {"report", "bodies report R SEQ --out R/report.html"},
+    {"capture", "bodies capture --out SEQ --frames 300"},
 };
 
 void AddExamples(CLI::App& command, const std::string& path) {
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
   bodies::app::AddTrainPriorCommand(app);
   bodies::app::AddImportCommand(app);
   bodies::app::AddReportCommand(app);
+  bodies::app::AddCaptureCommand(app);
   AddExamples(app, "");
   // An unknown command, named (CLI11 would only say that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
