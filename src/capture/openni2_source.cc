@@ -111,9 +111,11 @@ class OpenNI2Source final : public DepthSource {
     ThrowInputError(uri_, problem + (detail.empty() ? "" : " (" + OneLine(detail) + ")"));
   }
 
+  // OpenNI2's extended error, on one line without its leading tab.
   static std::string OneLine(std::string text) {
     for (char& c : text)
-      if (c == '\n' || c == '\r') c = ' ';
+      if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    text.erase(0, text.find_first_not_of(' '));
     while (!text.empty() && text.back() == ' ') text.pop_back();
     return text;
   }
