@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -174,6 +175,21 @@ TEST(CaptureCli, NoKinectIsOneLineAndNothingWritten) {
   EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 
+// An .oni file that is missing or not a recording (OpenNI2 built in or not): one line naming it.
+TEST(CaptureCli, BadOniFileIsOneLineNamingIt) {
+  UniqueFolder dir;
+  std::ofstream(dir / "bad.oni") << "not a recording\n";
+  for (const std::string name : {"missing.oni", "bad.oni"}) {
+    const std::string file = (dir / name).string();
+    const ProgramRun run =
+        RunBodies("capture --device " + file + " --out " + (dir / "seq").string());
+    EXPECT_EQ(run.status, 2) << run.err;
+    EXPECT_EQ(LineCount(run.err), 1) << run.err;
+    EXPECT_NE(run.err.find(file), std::string::npos) << run.err;
+    EXPECT_FALSE(fs::exists(dir / "seq"));
+  }
+}
+
 TEST(CaptureCli, BadDumpIsOneLineNamingTheFile) {
   SKIP_WITHOUT_FAKENECT();
   UniqueFolder dir;
@@ -199,7 +215,11 @@ TEST(CaptureCli, BadDumpIsOneLineNamingTheFile) {
 TEST(CaptureCli, FitLiveCountsCapturedTrackedAndDroppedFrames) {
   SKIP_WITHOUT_FAKENECT();
   UniqueFolder dir;
-  const std::vector<Image<std::uint16_t>> raw = SimulatedRawFrames(dir.path(), kLiveFrames);
+  // BODIES_CAPTURE_TEST_LIVE_FRAMES=N plays a longer turn (the note's measurement).
+  const char* frames_env = std::getenv("BODIES_CAPTURE_TEST_LIVE_FRAMES");
+  const int frames =
+      frames_env != nullptr && std::atoi(frames_env) > 0 ? std::atoi(frames_env) : kLiveFrames;
+  const std::vector<Image<std::uint16_t>> raw = SimulatedRawFrames(dir.path(), frames);
   const ProgramRun run = RunBodies("fit --live --out " + (dir / "r").string() + " --record " +
                                        (dir / "rec").string() + " --threads 2",
                                    Fakenect(dir / "dump"));
@@ -211,7 +231,7 @@ TEST(CaptureCli, FitLiveCountsCapturedTrackedAndDroppedFrames) {
   const int dropped = live["dropped"];
   std::printf("fit --live on the fake Kinect: %d captured, %d tracked, %d dropped\n", captured,
               tracked, dropped);
-  EXPECT_EQ(captured, kLiveFrames);
+  EXPECT_EQ(captured, frames);
   EXPECT_EQ(tracked + dropped, captured);
   EXPECT_EQ(static_cast<int>(result["frames"].size()), tracked);
   // The first frame (the person search) and the camera's last at least; a frame of the default
@@ -222,7 +242,7 @@ TEST(CaptureCli, FitLiveCountsCapturedTrackedAndDroppedFrames) {
   const std::vector<int> index = live["capture_index"];
   ASSERT_EQ(static_cast<int>(index.size()), tracked);
   for (std::size_t k = 1; k < index.size(); ++k) EXPECT_GT(index[k], index[k - 1]);
-  EXPECT_EQ(index.back(), kLiveFrames - 1);
+  EXPECT_EQ(index.back(), frames - 1);
   EXPECT_GE(result["quality"]["frames_tracked"].get<int>(), 1);
   ExpectFramesAsServed(dir / "rec", raw);
   // BODIES_CAPTURE_TEST_KEEP=DIR keeps the dump, the result and the recording there, for the
