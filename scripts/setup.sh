@@ -18,6 +18,8 @@ PACKAGES=(
   clang libclang-rt-14-dev llvm      # sanitizer build, libFuzzer, symbolized reports
   chromium                           # report.html's browser test (headless)
   parallel                           # scripts/batch.sh: many fits, each its own job
+  libfreenect-dev libfreenect-bin    # bodies capture / fit --live: Kinect v1; the fake device (tests)
+  libopenni2-dev                     # the same through OpenNI2: Asus Xtion, .oni files
 )
 # Node.js bundles report.html's three.js viewer at build time and runs the browser and glTF
 # validator tests; any Node.js >= 18 will do, so one already installed is kept.
