@@ -18,6 +18,7 @@ PACKAGES=(
   clang libclang-rt-14-dev llvm      # sanitizer build, libFuzzer, symbolized reports
   chromium                           # report.html's browser test (headless)
   parallel                           # scripts/batch.sh: many fits, each its own job
+  time                               # scripts/long_run.sh: GNU time (peak memory)
   libfreenect-dev libfreenect-bin    # bodies capture / fit --live: Kinect v1; the fake device (tests)
   libopenni2-dev                     # the same through OpenNI2: Asus Xtion, .oni files
 )

@@ -93,14 +93,7 @@ FusedScan MakeFusedScan(const BodyModel& base_model, const std::string& model_sp
   if (options.min_edge_margin_px > 0)
     for (int step = 0; step < 500 && !fits(distance); ++step) distance += 0.01;
 
-  KinectNoiseOptions kinect_options = options.kinect;
-  if (!options.noise) {  // ideal depth, rounded to mm (as the simulator's --noise none)
-    kinect_options.edge_bleeding = kinect_options.lateral_noise = kinect_options.axial_noise =
-        false;
-    kinect_options.quantization = kinect_options.grazing_dropout =
-        kinect_options.projector_shadows = false;
-    kinect_options.range_limits = kinect_options.random_holes = false;
-  }
+  const KinectNoiseOptions kinect_options = SensorNoiseOptions(options);
   KinectNoise kinect(kinect_options);
   RasterizerOptions raster_options;
   raster_options.render_normals = true;

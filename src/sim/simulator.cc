@@ -342,6 +342,16 @@ std::uint64_t SimulatorSubSeed(std::uint64_t seed, std::uint64_t stream) {
 }
 std::uint64_t SimulatedSubjectSeed(const SimulatorOptions& options) { return SubjectSeed(options); }
 
+KinectNoiseOptions SensorNoiseOptions(const SimulatorOptions& options) {
+  KinectNoiseOptions k = options.kinect;
+  if (!options.noise) {
+    k.edge_bleeding = k.lateral_noise = k.axial_noise = false;
+    k.quantization = k.grazing_dropout = k.projector_shadows = false;
+    k.range_limits = k.random_holes = false;
+  }
+  return k;
+}
+
 Eigen::VectorXd PoseInCamera(const Eigen::VectorXd& pose_in_model,
                              const Eigen::Isometry3d& camera_from_model,
                              const Eigen::Vector3d& root_rest_head) {
@@ -476,15 +486,7 @@ void SimulateSequence(const BodyModel& base_model, const std::string& model_spec
   LandmarksFile landmarks;
   landmarks.joints = TrackerJointNames();
 
-  KinectNoiseOptions kinect_options = options.kinect;
-  if (!options.noise) {
-    kinect_options.edge_bleeding = kinect_options.lateral_noise = kinect_options.axial_noise =
-        false;
-    kinect_options.quantization = kinect_options.grazing_dropout =
-        kinect_options.projector_shadows = false;
-    kinect_options.range_limits = kinect_options.random_holes = false;
-  }
-  KinectNoise kinect(kinect_options);
+  KinectNoise kinect(SensorNoiseOptions(options));
 
   RasterizerOptions raster_options;
   raster_options.render_rgb = options.rgb;

@@ -138,6 +138,10 @@ void SimulateSequence(const BodyModel& model, const std::string& model_spec,
 std::uint64_t SimulatorSubSeed(std::uint64_t seed, std::uint64_t stream);
 std::uint64_t SimulatedSubjectSeed(const SimulatorOptions& options);
 
+// The sensor model of options.kinect, or with every effect off when options.noise is false
+// (ideal depth, rounded to mm).
+KinectNoiseOptions SensorNoiseOptions(const SimulatorOptions& options);
+
 // The camera-frame pose equivalent to a model-frame pose: posing with the result gives
 // camera_from_model applied to the vertices posed with `pose_in_model` (root rotation and
 // translation absorb the rigid transform). `root_rest_head` is the root bone's rest head at the
