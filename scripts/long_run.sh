@@ -79,5 +79,5 @@ wall, kb, frames = float(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
 t = r["timings_ms"]["frame"]
 print(f"frames {frames}  wall {wall:.0f} s  fit fps {r['fps']:.2f}  peak RSS {kb / 1024:.0f} MiB  "
       f"frame ms mean {t['mean']:.1f} p50 {t['p50']:.1f} p99 {t['p99']:.1f} max {t['max']:.1f}  "
-      f"used for shape {r['frames_used_for_shape']}  lost {r.get('frames_lost', 'n/a')}")
+      f"used for shape {r['frames_used_for_shape']}  not tracked {r.get('frames_not_tracked', 'n/a')}")
 PY

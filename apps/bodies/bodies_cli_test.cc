@@ -280,6 +280,12 @@ TEST(BodiesCli, FitTrackOnlyWritesResultJson) {
   }
   EXPECT_GT(result["fps"].get<double>(), 0.0);
   EXPECT_FALSE(result["frames"][0]["used_for_shape"].get<bool>());
+  // Every frame of the person standing in view is theirs: tracked, none lost or found again.
+  for (const auto& frame : result["frames"]) {
+    EXPECT_TRUE(frame["tracked"].get<bool>());
+    EXPECT_FALSE(frame["reacquired"].get<bool>());
+  }
+  EXPECT_EQ(result["frames_not_tracked"], 0);
   // Each frame's times (ms): the stages within tracking, and reading, tracking and modelling
   // within the whole frame; their distribution in timings_ms.frame.
   std::vector<double> totals;

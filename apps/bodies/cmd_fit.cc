@@ -416,9 +416,10 @@ FitReport RunFit(const FitRequest& request) {
       {"frames_used_for_shape", fit.frames_used},
       {"frames_top_cut", fit.frames_top_cut},
       {"frames_unreadable", fit.frames_unreadable},
-      // Frames whose pose is not the person's: nobody found, or tracking failed unrecovered.
-      {"frames_lost", std::count_if(fit.frames.begin(), fit.frames.end(),
-                                    [](const FitFrame& f) { return !f.summary.tracked(); })},
+      // Frames whose pose is not the person's: nobody found, or tracking failed unrecovered
+      // (quality.frames_lost counts only those whose mask the model does not explain either).
+      {"frames_not_tracked", std::count_if(fit.frames.begin(), fit.frames.end(),
+                                           [](const FitFrame& f) { return !f.summary.tracked(); })},
       {"warnings", fit.warnings},
       {"quality", QualityJson(quality)},
       {"passes", fit.passes},
